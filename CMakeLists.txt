@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.18)
+project(symx VERSION 0.1.0 LANGUAGES CXX)
+
+option(SYMX_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(SYMX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+# our code builds with these; third-party headers are included as SYSTEM
+set(SYMX_WARNINGS -Wall -Wextra)
+
+include(GNUInstallDirs)
+# build-tree layout mirrors the install layout, so the runtime finds its
+# plugins at <exe>/../lib/symx/plugins in both
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
+set(SYMX_PLUGIN_DIR_NAME ${CMAKE_INSTALL_LIBDIR}/symx/plugins)
+
+find_package(mujoco REQUIRED)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+add_subdirectory(envs)
+
+if(SYMX_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(SYMX_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
+

@@ -1,0 +1,3 @@
+add_executable(env_bench env_bench.cc)
+target_link_libraries(env_bench PRIVATE symx_envs benchmark::benchmark)
+target_compile_options(env_bench PRIVATE ${SYMX_WARNINGS})

@@ -1,0 +1,17 @@
+# envs: the MuJoCo WidowX reach environment (batched, kinematic).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/widowx.xml SYMX_WIDOWX_MJCF)
+configure_file(src/widowx_mjcf.cc.in ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS widowx.xml)
+
+add_library(symx_envs STATIC
+  src/widowx_reach.cc
+  src/mujoco_handlers.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc)
+target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_envs PRIVATE mujoco::mujoco)
+target_compile_options(symx_envs PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_envs PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_executable(symx_env_demo src/env_demo.cc)
+target_link_libraries(symx_env_demo PRIVATE symx_envs)
+target_compile_options(symx_env_demo PRIVATE ${SYMX_WARNINGS})

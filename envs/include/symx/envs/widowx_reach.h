@@ -1,0 +1,120 @@
+// The WidowX reach environment, batched: one object steps N environments at
+// once over contiguous float arrays. Observation and action layouts are in
+// widowx_spec.h. The arm moves kinematically: each step writes the joint
+// angles to MuJoCo's qpos and runs mj_kinematics to read the end effector;
+// physics is never integrated (as in rl_reach's resetJointState).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "symx/envs/widowx_spec.h"
+
+struct mjModel_;
+struct mjData_;
+
+namespace symx {
+
+enum class StartMode { kFixed, kRandomBase };
+
+struct WidowXReachOptions {
+  StartMode start = StartMode::kFixed;
+  double base_low = -3.141592653589793;  // q1 range of the random_base start
+  double base_high = 3.141592653589793;
+  int episode_steps = kEpisodeSteps;
+  std::string mjcf_path;  // empty: the MJCF built into the library (envs/widowx.xml)
+};
+
+// The compiled MuJoCo model, shared read-only by every batch that uses it.
+class WidowXModel {
+ public:
+  // Loads and checks the MJCF (empty path: the built-in one). Throws
+  // MujocoError naming the file and what is wrong.
+  static std::shared_ptr<const WidowXModel> Load(const std::string& mjcf_path = "");
+  ~WidowXModel();
+  WidowXModel(const WidowXModel&) = delete;
+  WidowXModel& operator=(const WidowXModel&) = delete;
+
+  const mjModel_* model() const { return model_; }
+  int ee_site() const { return ee_site_; }
+  int goal_mocap() const { return goal_mocap_; }
+  const std::array<int, kNumJoints>& qpos_address() const { return qpos_address_; }
+
+ private:
+  WidowXModel() = default;
+  mjModel_* model_ = nullptr;
+  int ee_site_ = -1;
+  int goal_mocap_ = -1;
+  std::array<int, kNumJoints> qpos_address_{};
+};
+
+// Forward kinematics through MuJoCo for one joint vector: the EE position.
+// Owns its own mjData; not thread-safe (make one per thread).
+class WidowXKinematics {
+ public:
+  explicit WidowXKinematics(std::shared_ptr<const WidowXModel> model = WidowXModel::Load());
+  ~WidowXKinematics();
+  WidowXKinematics(const WidowXKinematics&) = delete;
+  WidowXKinematics& operator=(const WidowXKinematics&) = delete;
+
+  std::array<double, 3> EndEffector(const double* q);
+
+ private:
+  std::shared_ptr<const WidowXModel> model_;
+  mjData_* data_ = nullptr;
+};
+
+class WidowXReachBatch {
+ public:
+  explicit WidowXReachBatch(int num_envs, WidowXReachOptions options = {});
+
+  int num_envs() const { return num_envs_; }
+  const WidowXReachOptions& options() const { return options_; }
+
+  // Starts episode `episode` of run seed `seed` in slot `env`: the goal (and,
+  // for random_base, q1) come from a stream that depends on (seed, episode)
+  // only, whatever the batch size.
+  void Reset(int env, uint64_t seed, uint64_t episode);
+  // Slot i starts episode first_episode + i.
+  void ResetAll(uint64_t seed, uint64_t first_episode);
+  // Puts slot `env` into a given state (5 joint angles, goal xyz), step count 0.
+  void SetState(int env, const double* q, const double* goal);
+
+  // Applies one action (kActDim floats) per slot, all slots at once; writes one
+  // reward per slot. Actions are clipped to [-2, 2], scaled, and the joints
+  // clipped to +-3.2 rad. Throws std::logic_error if a slot's episode is over.
+  void Step(const float* actions, float* rewards);
+  // The same for a single slot.
+  float StepOne(int env, const float* action);
+
+  const float* observations() const { return obs_.data(); }  // num_envs x kObsDim
+  const float* observation(int env) const { return obs_.data() + env * kObsDim; }
+  double distance(int env) const { return distance_[env]; }  // |EE - goal| (m)
+  int step_count(int env) const { return steps_[env]; }
+  bool done(int env) const { return steps_[env] >= options_.episode_steps; }
+  const double* joints(int env) const { return q_.data() + env * kNumJoints; }
+  const double* goal(int env) const { return goal_.data() + env * 3; }
+  const double* end_effector(int env) const { return ee_.data() + env * 3; }
+
+ private:
+  void UpdateKinematics(int env);
+
+  int num_envs_;
+  WidowXReachOptions options_;
+  WidowXKinematics kinematics_;
+  std::vector<double> q_, goal_, ee_, distance_;
+  std::vector<int> steps_;
+  std::vector<float> obs_;
+};
+
+// Reward of a step that ends at EE-goal distance d.
+inline float ReachReward(double d) { return d >= kRewardThreshold ? static_cast<float>(-d) : 1.0f; }
+
+// Parses "fixed" / "random_base"; throws std::invalid_argument otherwise.
+StartMode ParseStartMode(const std::string& name);
+const char* StartModeName(StartMode mode);
+
+}  // namespace symx

@@ -1,0 +1,193 @@
+#include "symx/envs/widowx_reach.h"
+
+#include <mujoco/mujoco.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+#include <stdexcept>
+
+#include "symx/envs/mujoco_handlers.h"
+#include "symx/envs/seeding.h"
+
+namespace symx {
+
+// generated from envs/widowx.xml at build time (widowx_mjcf.cc)
+extern const char kWidowXMjcf[];
+
+namespace {
+
+constexpr const char* kBuiltinName = "widowx.xml";
+constexpr const char* kJointNames[kNumJoints] = {"joint_1", "joint_2", "joint_3", "joint_4",
+                                                 "joint_5"};
+
+mjModel* CompileMjcf(const std::string& path) {
+  char error[1024] = "";
+  mjModel* model = nullptr;
+  if (path.empty()) {
+    // the built-in MJCF goes through MuJoCo's virtual file system
+    mjVFS vfs;
+    mj_defaultVFS(&vfs);
+    const int size = static_cast<int>(std::strlen(kWidowXMjcf));
+    if (mj_makeEmptyFileVFS(&vfs, kBuiltinName, size) != 0) {
+      throw MujocoError("built-in widowx.xml: cannot create MuJoCo VFS entry");
+    }
+    const int index = mj_findFileVFS(&vfs, kBuiltinName);
+    std::memcpy(vfs.filedata[index], kWidowXMjcf, size);
+    model = mj_loadXML(kBuiltinName, &vfs, error, sizeof(error));
+    mj_deleteVFS(&vfs);
+  } else {
+    model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
+  }
+  if (model == nullptr) {
+    throw MujocoError((path.empty() ? std::string("built-in widowx.xml") : path) +
+                      ": MuJoCo could not load the model: " + error);
+  }
+  return model;
+}
+
+}  // namespace
+
+std::shared_ptr<const WidowXModel> WidowXModel::Load(const std::string& mjcf_path) {
+  InstallMujocoHandlers();
+  // the built-in model is compiled once per process and shared
+  static std::mutex cache_mutex;
+  static std::weak_ptr<const WidowXModel> builtin;
+  std::unique_lock<std::mutex> lock(cache_mutex, std::defer_lock);
+  if (mjcf_path.empty()) {
+    lock.lock();
+    if (auto cached = builtin.lock()) return cached;
+  }
+
+  std::shared_ptr<WidowXModel> result(new WidowXModel());
+  result->model_ = CompileMjcf(mjcf_path);
+  const std::string where = mjcf_path.empty() ? "built-in widowx.xml" : mjcf_path;
+  const mjModel* m = result->model_;
+  for (int j = 0; j < kNumJoints; ++j) {
+    const int id = mj_name2id(m, mjOBJ_JOINT, kJointNames[j]);
+    if (id < 0 || m->jnt_type[id] != mjJNT_HINGE) {
+      throw MujocoError(where + ": expected a hinge joint named '" + kJointNames[j] + "'");
+    }
+    result->qpos_address_[j] = m->jnt_qposadr[id];
+  }
+  result->ee_site_ = mj_name2id(m, mjOBJ_SITE, "ee");
+  if (result->ee_site_ < 0) throw MujocoError(where + ": expected a site named 'ee'");
+  const int goal_body = mj_name2id(m, mjOBJ_BODY, "goal");
+  if (goal_body < 0 || m->body_mocapid[goal_body] < 0) {
+    throw MujocoError(where + ": expected a mocap body named 'goal'");
+  }
+  result->goal_mocap_ = m->body_mocapid[goal_body];
+  if (mjcf_path.empty()) builtin = result;
+  return result;
+}
+
+WidowXModel::~WidowXModel() { mj_deleteModel(model_); }
+
+WidowXKinematics::WidowXKinematics(std::shared_ptr<const WidowXModel> model)
+    : model_(std::move(model)), data_(mj_makeData(model_->model())) {}
+
+WidowXKinematics::~WidowXKinematics() { mj_deleteData(data_); }
+
+std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
+  const mjModel* m = model_->model();
+  for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
+  mj_kinematics(m, data_);
+  const double* site = data_->site_xpos + 3 * model_->ee_site();
+  return {site[0], site[1], site[2]};
+}
+
+WidowXReachBatch::WidowXReachBatch(int num_envs, WidowXReachOptions options)
+    : num_envs_(num_envs),
+      options_(std::move(options)),
+      kinematics_(WidowXModel::Load(options_.mjcf_path)),
+      q_(num_envs * kNumJoints),
+      goal_(num_envs * 3),
+      ee_(num_envs * 3),
+      distance_(num_envs),
+      steps_(num_envs),
+      obs_(num_envs * kObsDim) {
+  if (num_envs <= 0) throw std::invalid_argument("WidowXReachBatch: num_envs must be >= 1");
+  if (options_.episode_steps <= 0) {
+    throw std::invalid_argument("WidowXReachBatch: episode_steps must be >= 1");
+  }
+  if (!(options_.base_low <= options_.base_high)) {
+    throw std::invalid_argument("WidowXReachBatch: base range must have low <= high");
+  }
+  ResetAll(0, 0);
+}
+
+void WidowXReachBatch::Reset(int env, uint64_t seed, uint64_t episode) {
+  SplitMix64 stream = EpisodeStream(seed, episode);
+  double goal[3];
+  for (int k = 0; k < 3; ++k) goal[k] = stream.Uniform(kGoalLow[k], kGoalHigh[k]);
+  double q[kNumJoints];
+  std::copy(kStartPose.begin(), kStartPose.end(), q);
+  if (options_.start == StartMode::kRandomBase) {
+    q[0] = stream.Uniform(options_.base_low, options_.base_high);
+  }
+  SetState(env, q, goal);
+}
+
+void WidowXReachBatch::ResetAll(uint64_t seed, uint64_t first_episode) {
+  for (int i = 0; i < num_envs_; ++i) Reset(i, seed, first_episode + i);
+}
+
+void WidowXReachBatch::SetState(int env, const double* q, const double* goal) {
+  std::copy(q, q + kNumJoints, q_.begin() + env * kNumJoints);
+  std::copy(goal, goal + 3, goal_.begin() + env * 3);
+  steps_[env] = 0;
+  UpdateKinematics(env);
+}
+
+void WidowXReachBatch::UpdateKinematics(int env) {
+  const double* q = q_.data() + env * kNumJoints;
+  const double* goal = goal_.data() + env * 3;
+  const std::array<double, 3> ee = kinematics_.EndEffector(q);
+  std::copy(ee.begin(), ee.end(), ee_.begin() + env * 3);
+
+  float* o = obs_.data() + env * kObsDim;
+  double d2 = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    const double rel_goal = ee[k] - goal[k];
+    d2 += rel_goal * rel_goal;
+    o[kObsEeMinusShoulder + k] = static_cast<float>(ee[k] - kShoulder[k]);
+    o[kObsEeMinusGoal + k] = static_cast<float>(rel_goal);
+    o[kObsGoal + k] = static_cast<float>(goal[k]);
+  }
+  for (int j = 0; j < kNumJoints; ++j) o[kObsJoints + j] = static_cast<float>(q[j]);
+  o[kObsJoint6] = 0.0f;
+  distance_[env] = std::sqrt(d2);
+}
+
+float WidowXReachBatch::StepOne(int env, const float* action) {
+  if (done(env)) {
+    throw std::logic_error("WidowXReachBatch::Step: episode of env " + std::to_string(env) +
+                           " is over; Reset it first");
+  }
+  double* q = q_.data() + env * kNumJoints;
+  for (int j = 0; j < kNumJoints; ++j) {
+    // NaN actions are treated as 0 rather than poisoning the state
+    const float a = std::isnan(action[j]) ? 0.0f : std::clamp(action[j], kActionLow, kActionHigh);
+    q[j] = std::clamp(q[j] + static_cast<double>(a) * kActionScale[j], -kJointLimit, kJointLimit);
+  }
+  ++steps_[env];
+  UpdateKinematics(env);
+  return ReachReward(distance_[env]);
+}
+
+void WidowXReachBatch::Step(const float* actions, float* rewards) {
+  for (int i = 0; i < num_envs_; ++i) rewards[i] = StepOne(i, actions + i * kActDim);
+}
+
+StartMode ParseStartMode(const std::string& name) {
+  if (name == "fixed") return StartMode::kFixed;
+  if (name == "random_base") return StartMode::kRandomBase;
+  throw std::invalid_argument("expected 'fixed' or 'random_base', got '" + name + "'");
+}
+
+const char* StartModeName(StartMode mode) {
+  return mode == StartMode::kFixed ? "fixed" : "random_base";
+}
+
+}  // namespace symx

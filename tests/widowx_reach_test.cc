@@ -1,0 +1,274 @@
+// The WidowX reach environment against the spec (shared/spec/widowx_reach.md).
+#include "symx/envs/widowx_reach.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <vector>
+
+#include "symx/envs/mujoco_handlers.h"
+
+namespace symx {
+namespace {
+
+using ::testing::HasSubstr;
+
+TEST(WidowXModel, BuiltinMjcfLoadsWithoutWarnings) {
+  TakeMujocoWarnings();
+  auto model = WidowXModel::Load();
+  ASSERT_NE(model, nullptr);
+  WidowXKinematics fk(model);
+  const double q[kNumJoints] = {0.3, -0.2, 0.1, 0.4, 0.0};
+  fk.EndEffector(q);
+  EXPECT_THAT(TakeMujocoWarnings(), ::testing::IsEmpty());
+}
+
+TEST(WidowXModel, MissingFileIsAnErrorNamingIt) {
+  try {
+    WidowXModel::Load("/nonexistent/widowx.xml");
+    FAIL() << "expected MujocoError";
+  } catch (const MujocoError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("/nonexistent/widowx.xml"));
+  }
+}
+
+TEST(WidowXModel, ModelWithoutEeSiteIsRejected) {
+  const std::string path = testing::TempDir() + "/no_site.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body><joint name='joint_1'/><joint name='joint_2'/>"
+                         "<joint name='joint_3'/><joint name='joint_4'/><joint name='joint_5'/>"
+                         "<geom size='0.1'/></body></worldbody></mujoco>";
+  try {
+    WidowXModel::Load(path);
+    FAIL() << "expected MujocoError";
+  } catch (const MujocoError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("site named 'ee'"));
+    EXPECT_THAT(e.what(), HasSubstr(path));
+  }
+}
+
+TEST(WidowXKinematics, CheckValuesOfTheSpec) {
+  WidowXKinematics fk;
+  const double zero[kNumJoints] = {0, 0, 0, 0, 0};
+  auto ee = fk.EndEffector(zero);
+  EXPECT_NEAR(ee[0], 0.30478, 1e-6);
+  EXPECT_NEAR(ee[1], 0.0, 1e-6);
+  EXPECT_NEAR(ee[2], 0.26703, 1e-6);
+
+  ee = fk.EndEffector(kStartPose.data());
+  EXPECT_NEAR(ee[0], 0.0055931, 1e-6);
+  EXPECT_NEAR(ee[1], 0.0000858, 1e-6);
+  EXPECT_NEAR(ee[2], 0.3641368, 1e-6);
+}
+
+TEST(WidowXKinematics, WristRollDoesNotMoveTheEndEffector) {
+  WidowXKinematics fk;
+  double q[kNumJoints] = {0.4, -0.7, 0.9, -0.3, 0.0};
+  const auto a = fk.EndEffector(q);
+  q[4] = 2.5;
+  const auto b = fk.EndEffector(q);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-12);
+}
+
+TEST(WidowXReachBatch, ObservationLayoutIndexByIndex) {
+  WidowXReachBatch env(1);
+  const double q[kNumJoints] = {0.1, -0.2, 0.3, -0.4, 0.5};
+  const double goal[3] = {0.05, -0.1, 0.3};
+  env.SetState(0, q, goal);
+  WidowXKinematics fk;
+  const auto ee = fk.EndEffector(q);
+  const float* o = env.observation(0);
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_FLOAT_EQ(o[0 + k], static_cast<float>(ee[k] - kShoulder[k])) << "index " << k;
+    EXPECT_FLOAT_EQ(o[3 + k], static_cast<float>(ee[k] - goal[k])) << "index " << 3 + k;
+    EXPECT_FLOAT_EQ(o[6 + k], static_cast<float>(goal[k])) << "index " << 6 + k;
+  }
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_FLOAT_EQ(o[9 + j], static_cast<float>(q[j])) << "index " << 9 + j;
+  }
+  EXPECT_EQ(o[14], 0.0f);
+  EXPECT_NEAR(env.distance(0), std::hypot(ee[0] - goal[0], ee[1] - goal[1], ee[2] - goal[2]),
+              1e-12);
+}
+
+TEST(WidowXReachBatch, ActionScalingAndBothClips) {
+  WidowXReachBatch env(1);
+  const double q[kNumJoints] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  const double goal[3] = {0.0, 0.0, 0.3};
+  env.SetState(0, q, goal);
+  // in-range action: dq = a * scale; a[5] (gripper) moves nothing observed
+  const float a1[kActDim] = {1.0f, -1.0f, 0.5f, 2.0f, -2.0f, 2.0f};
+  env.StepOne(0, a1);
+  EXPECT_NEAR(env.joints(0)[0], 0.025, 1e-12);
+  EXPECT_NEAR(env.joints(0)[1], -0.0125, 1e-12);
+  EXPECT_NEAR(env.joints(0)[2], 0.00625, 1e-12);
+  EXPECT_NEAR(env.joints(0)[3], 0.025, 1e-12);
+  EXPECT_NEAR(env.joints(0)[4], -0.05, 1e-12);
+
+  // action clip: |a| > 2 acts as 2
+  env.SetState(0, q, goal);
+  const float a2[kActDim] = {10.0f, -7.0f, 2.5f, -100.0f, 3.0f, 0.0f};
+  env.StepOne(0, a2);
+  EXPECT_NEAR(env.joints(0)[0], 0.05, 1e-12);
+  EXPECT_NEAR(env.joints(0)[1], -0.025, 1e-12);
+  EXPECT_NEAR(env.joints(0)[2], 0.025, 1e-12);
+  EXPECT_NEAR(env.joints(0)[3], -0.025, 1e-12);
+  EXPECT_NEAR(env.joints(0)[4], 0.05, 1e-12);
+
+  // joint clip at +-3.2
+  const double near_limit[kNumJoints] = {3.19, -3.19, 3.19, -3.19, 3.19};
+  env.SetState(0, near_limit, goal);
+  const float a3[kActDim] = {2.0f, -2.0f, 2.0f, -2.0f, 2.0f, 0.0f};
+  env.StepOne(0, a3);
+  for (int j = 0; j < kNumJoints; ++j) {
+    EXPECT_DOUBLE_EQ(std::abs(env.joints(0)[j]), kJointLimit) << "joint " << j;
+  }
+}
+
+TEST(WidowXReachBatch, RewardOnBothSidesOfOneMillimetre) {
+  EXPECT_FLOAT_EQ(ReachReward(0.0011), -0.0011f);
+  EXPECT_FLOAT_EQ(ReachReward(0.001), -0.001f);
+  EXPECT_FLOAT_EQ(ReachReward(0.00099), 1.0f);
+  EXPECT_FLOAT_EQ(ReachReward(0.25), -0.25f);
+
+  // through the environment: put the goal exactly where the EE will be
+  WidowXReachBatch env(1);
+  WidowXKinematics fk;
+  const double q[kNumJoints] = {0.2, -0.5, 0.6, -0.1, 0.0};
+  auto ee = fk.EndEffector(q);
+  const double goal_at[3] = {ee[0] + 0.0005, ee[1], ee[2]};
+  env.SetState(0, q, goal_at);
+  const float zero[kActDim] = {0, 0, 0, 0, 0, 0};
+  EXPECT_FLOAT_EQ(env.StepOne(0, zero), 1.0f);
+  const double goal_far[3] = {ee[0] + 0.002, ee[1], ee[2]};
+  env.SetState(0, q, goal_far);
+  EXPECT_NEAR(env.StepOne(0, zero), -0.002f, 1e-7);
+}
+
+TEST(WidowXReachBatch, EpisodesLastExactlyOneHundredSteps) {
+  WidowXReachBatch env(2);
+  env.ResetAll(3, 0);
+  std::vector<float> actions(2 * kActDim, 0.0f), rewards(2);
+  for (int t = 0; t < kEpisodeSteps; ++t) {
+    EXPECT_FALSE(env.done(0)) << "step " << t;
+    env.Step(actions.data(), rewards.data());
+  }
+  EXPECT_TRUE(env.done(0));
+  EXPECT_TRUE(env.done(1));
+  EXPECT_EQ(env.step_count(0), 100);
+  EXPECT_THROW(env.Step(actions.data(), rewards.data()), std::logic_error);
+  env.Reset(0, 3, 7);
+  EXPECT_FALSE(env.done(0));
+  EXPECT_EQ(env.step_count(0), 0);
+}
+
+TEST(WidowXReachBatch, FixedStartAndGoalBox) {
+  WidowXReachBatch env(200);
+  env.ResetAll(11, 0);
+  std::set<float> goal_x;
+  for (int i = 0; i < env.num_envs(); ++i) {
+    for (int j = 0; j < kNumJoints; ++j) EXPECT_DOUBLE_EQ(env.joints(i)[j], kStartPose[j]);
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_GE(env.goal(i)[k], kGoalLow[k]);
+      EXPECT_LT(env.goal(i)[k], kGoalHigh[k]);
+    }
+    goal_x.insert(static_cast<float>(env.goal(i)[0]));
+  }
+  EXPECT_EQ(goal_x.size(), 200u) << "goals should differ between episodes";
+}
+
+// Runs `episodes` episodes of seed `seed` with `batch` environments side by
+// side and a state-dependent action, returning every observation and reward.
+std::vector<float> Trajectories(int batch, int episodes, uint64_t seed, StartMode start) {
+  WidowXReachOptions options;
+  options.start = start;
+  WidowXReachBatch env(batch, options);
+  std::vector<float> out;
+  std::vector<float> actions(batch * kActDim), rewards(batch);
+  for (int first = 0; first < episodes; first += batch) {
+    env.ResetAll(seed, first);
+    for (int t = 0; t < kEpisodeSteps; ++t) {
+      for (int i = 0; i < batch; ++i) {
+        for (int k = 0; k < kActDim; ++k) {
+          actions[i * kActDim + k] = std::sin(10.0f * env.observation(i)[3 + (k % 3)] + k);
+        }
+      }
+      env.Step(actions.data(), rewards.data());
+      for (int i = 0; i < batch; ++i) {
+        out.insert(out.end(), env.observation(i), env.observation(i) + kObsDim);
+        out.push_back(rewards[i]);
+      }
+    }
+  }
+  // reorder to episode-major so that batch sizes compare
+  std::vector<float> by_episode(out.size());
+  const int row = kObsDim + 1;
+  int index = 0;
+  for (int first = 0; first < episodes; first += batch) {
+    for (int t = 0; t < kEpisodeSteps; ++t) {
+      for (int i = 0; i < batch; ++i, ++index) {
+        const int episode = first + i;
+        std::copy(out.begin() + index * row, out.begin() + (index + 1) * row,
+                  by_episode.begin() + (episode * kEpisodeSteps + t) * row);
+      }
+    }
+  }
+  return by_episode;
+}
+
+TEST(WidowXReachBatch, SameSeedSameEpisodesWhateverTheBatchSize) {
+  for (StartMode start : {StartMode::kFixed, StartMode::kRandomBase}) {
+    const auto alone = Trajectories(1, 4, 42, start);
+    const auto batched = Trajectories(4, 4, 42, start);
+    const auto pairs = Trajectories(2, 4, 42, start);
+    EXPECT_EQ(alone, batched) << StartModeName(start);
+    EXPECT_EQ(alone, pairs) << StartModeName(start);
+    EXPECT_NE(alone, Trajectories(4, 4, 43, start)) << "another seed, other episodes";
+  }
+}
+
+TEST(WidowXReachBatch, RandomBaseStartsFallInTheirRangeAndVary) {
+  WidowXReachOptions options;
+  options.start = StartMode::kRandomBase;
+  WidowXReachBatch wide(500, options);
+  wide.ResetAll(5, 0);
+  double low = 10, high = -10;
+  for (int i = 0; i < wide.num_envs(); ++i) {
+    const double q1 = wide.joints(i)[0];
+    EXPECT_GE(q1, -M_PI);
+    EXPECT_LT(q1, M_PI);
+    low = std::min(low, q1);
+    high = std::max(high, q1);
+    for (int j = 1; j < kNumJoints; ++j) EXPECT_DOUBLE_EQ(wide.joints(i)[j], kStartPose[j]);
+    EXPECT_FLOAT_EQ(wide.observation(i)[9], static_cast<float>(q1));
+  }
+  EXPECT_LT(low, -2.8);
+  EXPECT_GT(high, 2.8);
+
+  options.base_low = 0.5;
+  options.base_high = 0.75;
+  WidowXReachBatch narrow(100, options);
+  narrow.ResetAll(5, 0);
+  std::set<double> seen;
+  for (int i = 0; i < narrow.num_envs(); ++i) {
+    EXPECT_GE(narrow.joints(i)[0], 0.5);
+    EXPECT_LT(narrow.joints(i)[0], 0.75);
+    seen.insert(narrow.joints(i)[0]);
+  }
+  EXPECT_EQ(seen.size(), 100u);
+}
+
+TEST(WidowXReachBatch, RejectsBadOptions) {
+  EXPECT_THROW(WidowXReachBatch(0), std::invalid_argument);
+  WidowXReachOptions options;
+  options.base_low = 1.0;
+  options.base_high = 0.0;
+  EXPECT_THROW(WidowXReachBatch(1, options), std::invalid_argument);
+  EXPECT_EQ(ParseStartMode("random_base"), StartMode::kRandomBase);
+  EXPECT_THROW(ParseStartMode("fix"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace symx
