@@ -24,8 +24,17 @@ set(SYMX_PLUGIN_DIR_NAME ${CMAKE_INSTALL_LIBDIR}/symx/plugins)
 
 find_package(mujoco REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(yaml-cpp REQUIRED)
+find_package(Torch REQUIRED)
+find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
 
 add_subdirectory(envs)
+add_subdirectory(runtime)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/models/CMakeLists.txt)
+  add_subdirectory(models)
+endif()
 
 if(SYMX_BUILD_TESTS)
   enable_testing()

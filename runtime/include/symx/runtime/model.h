@@ -1,0 +1,47 @@
+// A TorchScript actor-critic (contract 1 of docs/models.md): methods
+//   value(obs: Tensor[B, obs_dim] float32) -> Tensor[B]
+//   act(obs: Tensor[B, obs_dim] float32)   -> Tensor[B, act_dim]
+// Observation normalisation, if any, lives inside the module. LibTorch stays
+// behind this header (pimpl) so that users of the class do not pay for its
+// headers.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+
+namespace symx {
+
+class ModelError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class ActorCriticModel {
+ public:
+  // Loads and checks the file once: it exists, is TorchScript, has value and
+  // act, and both give the right shapes and finite numbers on a dummy batch.
+  // Throws ModelError "path: what is wrong".
+  static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim);
+  ~ActorCriticModel();
+
+  // obs: rows x obs_dim row-major. Throws ModelError if the output is NaN/Inf.
+  void Value(const float* obs, int64_t rows, float* values) const;
+  void Act(const float* obs, int64_t rows, float* actions) const;
+
+  const std::string& path() const;
+  int obs_dim() const;
+  int act_dim() const;
+
+ private:
+  struct Impl;
+  explicit ActorCriticModel(std::unique_ptr<Impl> impl);
+  std::unique_ptr<Impl> impl_;
+};
+
+// LibTorch's own thread pools: symx parallelises across jobs instead, so each
+// model call runs on the calling thread. Call once at start-up.
+void UseSingleThreadedTorch();
+
+}  // namespace symx

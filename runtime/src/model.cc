@@ -1,0 +1,126 @@
+#include "symx/runtime/model.h"
+
+#include <ATen/Parallel.h>
+#include <torch/script.h>
+
+#include <filesystem>
+#include <cstring>
+#include <mutex>
+#include <optional>
+#include <vector>
+
+namespace symx {
+
+struct ActorCriticModel::Impl {
+  std::string path;
+  int obs_dim = 0;
+  int act_dim = 0;
+  mutable torch::jit::Module module;
+  std::optional<torch::jit::Method> value;  // looked up once, not per call
+  std::optional<torch::jit::Method> act;
+};
+
+namespace {
+
+[[noreturn]] void Fail(const std::string& path, const std::string& what) {
+  throw ModelError(path + ": " + what);
+}
+
+std::string ShapeString(const at::Tensor& t) {
+  std::string s = "[";
+  for (int64_t i = 0; i < t.dim(); ++i) s += (i ? ", " : "") + std::to_string(t.size(i));
+  return s + "]";
+}
+
+// Runs one method on a row-major float buffer and checks what comes back.
+at::Tensor Call(const std::string& path, torch::jit::Method& method, const char* name,
+                const float* obs, int64_t rows, int obs_dim, int64_t out_cols) {
+  at::Tensor input = torch::from_blob(const_cast<float*>(obs), {rows, obs_dim}, torch::kFloat32);
+  c10::IValue result;
+  try {
+    result = method({input});
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    what = what.substr(0, what.find('\n'));
+    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + what);
+  }
+  if (!result.isTensor()) Fail(path, std::string(name) + "() must return a Tensor");
+  at::Tensor out = result.toTensor();
+  const bool shape_ok = out_cols == 0 ? (out.dim() == 1 && out.size(0) == rows)
+                                      : (out.dim() == 2 && out.size(0) == rows && out.size(1) == out_cols);
+  if (!shape_ok) {
+    const std::string expected = out_cols == 0 ? "[" + std::to_string(rows) + "]"
+                                               : "[" + std::to_string(rows) + ", " +
+                                                     std::to_string(out_cols) + "]";
+    Fail(path, std::string(name) + "() returned shape " + ShapeString(out) + ", expected " + expected);
+  }
+  out = out.to(torch::kFloat32).contiguous();
+  if (!torch::isfinite(out).all().item<bool>()) {
+    Fail(path, std::string(name) + "() returned NaN or Inf");
+  }
+  return out;
+}
+
+}  // namespace
+
+void UseSingleThreadedTorch() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    at::set_num_threads(1);
+    at::set_num_interop_threads(1);
+  });
+}
+
+ActorCriticModel::ActorCriticModel(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+ActorCriticModel::~ActorCriticModel() = default;
+
+std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path, int obs_dim,
+                                                         int act_dim) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) Fail(path, "model file not found");
+  auto impl = std::make_unique<Impl>();
+  impl->path = path;
+  impl->obs_dim = obs_dim;
+  impl->act_dim = act_dim;
+  try {
+    impl->module = torch::jit::load(path);
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    Fail(path, "not a TorchScript file (torch::jit::load: " + what.substr(0, what.find('\n')) + ")");
+  }
+  impl->module.eval();
+  for (const char* name : {"value", "act"}) {
+    if (!impl->module.find_method(name)) {
+      Fail(path, std::string("TorchScript module has no method '") + name +
+                     "' (a model needs value(obs) -> [B] and act(obs) -> [B, act_dim]; export them "
+                     "with @torch.jit.export)");
+    }
+  }
+  impl->value.emplace(impl->module.get_method("value"));
+  impl->act.emplace(impl->module.get_method("act"));
+  std::unique_ptr<ActorCriticModel> model(new ActorCriticModel(std::move(impl)));
+  // check shapes once, and warm up, on a dummy batch of two
+  std::vector<float> dummy(2 * obs_dim, 0.0f);
+  std::vector<float> values(2), actions(2 * act_dim);
+  model->Value(dummy.data(), 2, values.data());
+  model->Act(dummy.data(), 2, actions.data());
+  return model;
+}
+
+void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) const {
+  c10::InferenceMode guard;
+  at::Tensor out = Call(impl_->path, *impl_->value, "value", obs, rows, impl_->obs_dim, 0);
+  std::memcpy(values, out.data_ptr<float>(), rows * sizeof(float));
+}
+
+void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const {
+  c10::InferenceMode guard;
+  at::Tensor out = Call(impl_->path, *impl_->act, "act", obs, rows, impl_->obs_dim, impl_->act_dim);
+  std::memcpy(actions, out.data_ptr<float>(), rows * impl_->act_dim * sizeof(float));
+}
+
+const std::string& ActorCriticModel::path() const { return impl_->path; }
+int ActorCriticModel::obs_dim() const { return impl_->obs_dim; }
+int ActorCriticModel::act_dim() const { return impl_->act_dim; }
+
+}  // namespace symx
