@@ -10,3 +10,38 @@ add_library(symx_model STATIC src/model.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_model PRIVATE ${TORCH_LIBRARIES})
 target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})
+
+# the plugin SDK: header-only, the one part of symx for outsiders
+add_library(symx_plugin_sdk INTERFACE)
+add_library(symx::plugin_sdk ALIAS symx_plugin_sdk)
+target_include_directories(symx_plugin_sdk INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(symx_plugin_sdk INTERFACE Boost::headers)
+target_compile_features(symx_plugin_sdk INTERFACE cxx_std_17)
+
+# plugin loading (Boost.DLL)
+add_library(symx_plugins_host STATIC src/plugin_loader.cc)
+target_include_directories(symx_plugins_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_plugins_host PUBLIC Boost::filesystem ${CMAKE_DL_LIBS})
+target_compile_options(symx_plugins_host PRIVATE ${SYMX_WARNINGS})
+
+# the engine: config, symmetries, policy, evaluation, results, commands
+add_library(symx_runtime STATIC
+  src/run_config.cc
+  src/symmetry_set.cc
+  src/policy.cc
+  src/evaluator.cc
+  src/results.cc
+  src/figures.cc
+  src/run_command.cc
+  src/plugins_command.cc)
+target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_model symx_envs Threads::Threads)
+target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
+
+add_executable(symx src/main.cc)
+target_link_libraries(symx PRIVATE symx_runtime CLI11::CLI11)
+target_compile_definitions(symx PRIVATE SYMX_VERSION="${PROJECT_VERSION}")
+target_compile_options(symx PRIVATE ${SYMX_WARNINGS})
+install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -13,3 +13,38 @@ symx_add_test(widowx_reach_test SOURCES widowx_reach_test.cc LIBS symx_envs)
 
 # the trainer's tests (models/) are listed in their own file
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_tests.cmake OPTIONAL)
+
+# real TorchScript files for the runtime's tests and benchmarks
+add_library(symx_test_models STATIC support/test_models.cc)
+target_include_directories(symx_test_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(symx_test_models PRIVATE ${TORCH_LIBRARIES})
+target_compile_options(symx_test_models PRIVATE ${SYMX_WARNINGS})
+
+# plugins built only for the tests, among them deliberately broken ones
+set(SYMX_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+foreach(plugin mirror_x faulty misnamed small_dims no_entry)
+  symx_add_plugin(${plugin} SOURCES plugins/${plugin}.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+endforeach()
+symx_add_plugin(wrong_abi SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+target_compile_definitions(symx_plugin_wrong_abi PRIVATE SYMX_TEST_BAD_ABI)
+symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+add_custom_target(symx_test_plugins DEPENDS
+  symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
+  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size
+  symx_plugin_reflection symx_plugin_rotation)
+
+# definitions every runtime test may use
+set(SYMX_TEST_DEFINITIONS
+  SYMX_TEST_PLUGIN_DIR="${SYMX_TEST_PLUGIN_DIR}"
+  SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}"
+  SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+set(SYMX_RUNTIME_TEST_LIBS symx_runtime symx_test_models)
+foreach(unit plugin_loader reflection rotation permutation policy model run_config)
+  symx_add_test(${unit}_test SOURCES ${unit}_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+  target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
+  add_dependencies(${unit}_test symx_test_plugins)
+endforeach()
+symx_add_test(run_command_test SOURCES run_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+target_compile_definitions(run_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(run_command_test symx_test_plugins symx)

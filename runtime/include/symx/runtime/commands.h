@@ -1,0 +1,24 @@
+// The `symx` subcommands, as functions returning the process exit status, so
+// that tests can call them in-process as well as through the binary. Every
+// failure prints one line "symx <cmd>: <message>" to stderr.
+#pragma once
+
+#include <string>
+
+namespace symx {
+
+struct RunOptions {
+  std::string output;   // overrides the config's output folder
+  int threads = 0;      // overrides the config's threads (0: keep)
+  bool fresh = false;   // ignore finished jobs of an earlier run
+  bool progress = true; // progress line on stderr when it is a terminal
+  bool figures = true;  // false: skip drawing even if the config asks for it
+};
+
+int RunCommand(const std::string& config_path, const RunOptions& options);
+int PluginsCommand(const std::string& config_path);  // empty path: search path only
+
+// exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
+inline constexpr int kExitInterrupted = 130;
+
+}  // namespace symx

@@ -1,0 +1,49 @@
+// Evaluating one model under one policy: its episodes run in lockstep
+// batches, with one batched critic call and one batched actor call per step
+// (SymmetryPolicy). Episode k always uses the stream (seed, k), so every
+// policy sees the same goals and starts: comparisons are paired.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "symx/runtime/model.h"
+#include "symx/runtime/policy.h"
+#include "symx/runtime/run_config.h"
+
+namespace symx {
+
+struct EpisodeResult {
+  int episode = 0;
+  uint64_t seed = 0;
+  double episode_return = 0.0;
+  double min_distance = 0.0;    // closest EE-goal distance over the episode (m)
+  double final_distance = 0.0;  // at the last step (m)
+  bool success = false;         // min_distance <= 50 mm
+  std::vector<int> wins;        // steps won per candidate (identity first)
+  double mean_value_gap = 0.0;  // mean over steps of V(chosen) - V(identity)
+};
+
+struct JobResult {
+  std::string model_set;
+  std::string model_file;
+  std::string policy;
+  std::vector<std::string> candidate_labels;  // identity first
+  std::vector<EpisodeResult> episodes;
+};
+
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted() : std::runtime_error("interrupted") {}
+};
+
+// Runs env.episodes episodes; checks `stop` between steps and throws
+// Interrupted when it is set. `on_steps` (optional) is told how many control
+// steps were done, for progress displays.
+std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPolicy& policy,
+                                       const EnvConfig& env, const std::atomic<bool>* stop = nullptr,
+                                       std::atomic<int64_t>* steps_done = nullptr);
+
+}  // namespace symx

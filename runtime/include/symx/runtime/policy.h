@@ -1,0 +1,63 @@
+// The symmetry exploitation policy (the paper's Algorithm 1, generalised):
+// candidates c_0 = identity, c_1..c_K, each a chain of transforms applied left
+// to right to the observation and right to left to the action. Per step, V is
+// evaluated on all K+1 views of all B observations in one batched call; each
+// observation acts on its best view (ties go to the lower index, so the
+// identity wins ties and K = 0 is exactly the base policy), and the action is
+// mapped back through the chain.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "symx/runtime/model.h"
+#include "symx/runtime/plugin_loader.h"
+
+namespace symx {
+
+struct Candidate {
+  std::string label;                            // "identity", "reflect_y", "rotate+reflect_y"
+  std::vector<const SymmetryTransform*> chain;  // empty = identity
+};
+
+enum class ChooseMode {
+  kValue,    // act on the view with the highest V (Algorithm 1)
+  kAverage,  // act on every view, map every action back, average them
+};
+
+struct StepChoice {
+  int winner = 0;         // index into candidates() of the highest-valued view
+  float value_gap = 0.f;  // V(winner view) - V(identity view), >= 0
+};
+
+class SymmetryPolicy {
+ public:
+  // `candidates` excludes the identity, which is always candidate 0.
+  SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim, int act_dim);
+
+  const std::vector<Candidate>& candidates() const { return candidates_; }  // identity first
+  int num_candidates() const { return static_cast<int>(candidates_.size()); }
+  ChooseMode mode() const { return mode_; }
+
+  // obs: rows x obs_dim; writes rows x act_dim actions (unclipped: the
+  // environment clips) and one choice per row. Owns scratch buffers: use one
+  // policy object per thread.
+  void Act(const ActorCriticModel& model, const float* obs, int rows, float* actions,
+           StepChoice* choices);
+
+ private:
+  void ForwardViews(const float* obs, int rows);
+  // maps actions chosen for candidate k's view back for the given rows
+  void MapBack(int k, const std::vector<int>& rows_of_k, int rows, const float* view_actions,
+               float* actions);
+
+  std::vector<Candidate> candidates_;
+  ChooseMode mode_;
+  int obs_dim_, act_dim_;
+  // stages_[k][j]: the observation fed to transform j of candidate k (rows x obs_dim)
+  std::vector<std::vector<std::vector<float>>> stages_;
+  std::vector<float> views_, values_, chosen_obs_, view_actions_, gather_obs_, gather_act_,
+      gather_out_;
+};
+
+}  // namespace symx

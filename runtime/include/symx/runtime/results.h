@@ -1,0 +1,55 @@
+// Results of a run (contract 4): per-job CSV files (which make runs
+// resumable), one CSV row per episode, a JSON summary in the paper's terms,
+// and the console table.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "symx/runtime/evaluator.h"
+
+namespace symx {
+
+// One job's episodes as CSV, headed by a fingerprint line so that a rerun
+// reuses the file only if the job is the same.
+std::string JobCsv(const JobResult& job, const std::string& fingerprint);
+// Parses a JobCsv file; nullopt if missing, unreadable, or another fingerprint.
+std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint);
+
+// All episodes: model_set, model, policy, episode, seed, return, min_distance,
+// final_distance, success, wins (label:steps|...), mean_value_gap.
+std::string EpisodesCsv(const std::vector<JobResult>& jobs);
+
+// Per (model set, policy): the paper's numbers.
+struct GroupSummary {
+  std::string model_set, policy;
+  std::vector<std::string> candidate_labels;
+  int models = 0;
+  double success_mean = 0, success_std = 0;  // % over models (population std)
+  double return_mean = 0, return_std = 0;    // mean episode return, over models
+  std::vector<std::string> model_files;
+  std::vector<double> model_success;         // % per model
+  std::vector<double> model_return;          // mean episode return per model
+  int above_90 = 0;                          // models with success > 90 %
+  // against the baseline policy on the same models (-1 if no baseline)
+  int reward_improved = -1;                  // mean return > baseline's
+  int success_at_least = -1;                 // success >= baseline's
+  std::vector<double> win_fraction;          // share of steps won per candidate
+  double mean_value_gap = 0;
+};
+
+struct RunSummary {
+  std::string baseline;
+  int episodes_per_job = 0;
+  std::vector<GroupSummary> groups;
+};
+
+RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline);
+std::string SummaryJson(const RunSummary& summary);
+std::string SummaryTable(const RunSummary& summary);
+
+// Job file name: <set>__<model stem>__<policy>.csv
+std::string JobFileName(const JobResult& job);
+
+}  // namespace symx

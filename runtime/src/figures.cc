@@ -1,0 +1,48 @@
+#include "symx/runtime/figures.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <vector>
+
+extern char** environ;
+
+namespace symx {
+namespace fs = std::filesystem;
+
+std::string PlotScriptPath() {
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return "";
+  const fs::path script = exe.parent_path() / ".." / "share" / "symx" / "plot_results.py";
+  return fs::is_regular_file(script) ? script.lexically_normal().string() : "";
+}
+
+bool DrawFigures(const std::string& results_dir, std::string* message) {
+  const std::string script = PlotScriptPath();
+  if (script.empty()) {
+    *message = "plot_results.py not found next to the symx binary (share/symx)";
+    return false;
+  }
+  std::vector<std::string> args = {"python3", script, results_dir, "--quiet"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid;
+  if (posix_spawnp(&pid, "python3", nullptr, nullptr, argv.data(), environ) != 0) {
+    *message = "cannot start python3";
+    return false;
+  }
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0) {
+    *message = script + " failed (is python3-matplotlib installed?)";
+    return false;
+  }
+  *message = "fig2_success.png, fig3_reward.png in " + results_dir;
+  return true;
+}
+
+}  // namespace symx

@@ -1,0 +1,41 @@
+// symx: the command-line front end. Subcommands live in commands.h.
+#include <CLI/CLI.hpp>
+#include <cstdio>
+
+#include "symx/runtime/commands.h"
+
+#ifndef SYMX_VERSION
+#define SYMX_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  CLI::App app{"symx: symmetry exploitation for trained actor-critic policies"};
+  app.set_version_flag("--version", std::string("symx ") + SYMX_VERSION);
+  app.require_subcommand(1);
+
+  std::string config;
+  symx::RunOptions run_options;
+  bool no_progress = false, no_figures = false;
+  auto* run = app.add_subcommand("run", "evaluate models under the policies of a run config");
+  run->add_option("config", config, "run config (YAML)")->required();
+  run->add_option("-o,--output", run_options.output, "results folder (overrides the config)");
+  run->add_option("-j,--threads", run_options.threads, "worker threads (overrides the config)");
+  run->add_flag("--fresh", run_options.fresh, "recompute jobs an earlier run finished");
+  run->add_flag("--no-progress", no_progress, "no progress line");
+  run->add_flag("--no-figures", no_figures, "do not draw figures");
+
+  std::string plugins_config;
+  auto* plugins = app.add_subcommand("plugins", "list plugin libraries found (and those a config declares)");
+  plugins->add_option("config", plugins_config, "run config (YAML)");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  run_options.progress = !no_progress;
+  run_options.figures = !no_figures;
+  if (*run) return symx::RunCommand(config, run_options);
+  if (*plugins) return symx::PluginsCommand(plugins_config);
+  return 1;
+}

@@ -1,0 +1,118 @@
+#include "symx/runtime/policy.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace symx {
+
+SymmetryPolicy::SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim,
+                               int act_dim)
+    : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim) {
+  candidates_.push_back({"identity", {}});
+  for (auto& c : candidates) candidates_.push_back(std::move(c));
+  stages_.resize(candidates_.size());
+  for (std::size_t k = 0; k < candidates_.size(); ++k) stages_[k].resize(candidates_[k].chain.size() + 1);
+}
+
+void SymmetryPolicy::ForwardViews(const float* obs, int rows) {
+  const int K1 = num_candidates();
+  const std::size_t block = static_cast<std::size_t>(rows) * obs_dim_;
+  views_.resize(K1 * block);
+  std::memcpy(views_.data(), obs, block * sizeof(float));
+  for (int k = 1; k < K1; ++k) {
+    auto& stage = stages_[k];
+    stage[0].assign(obs, obs + block);
+    for (std::size_t j = 0; j < candidates_[k].chain.size(); ++j) {
+      stage[j + 1].resize(block);
+      candidates_[k].chain[j]->TransformObs(stage[j].data(), stage[j + 1].data(), rows);
+    }
+    std::memcpy(views_.data() + k * block, stage.back().data(), block * sizeof(float));
+  }
+}
+
+void SymmetryPolicy::MapBack(int k, const std::vector<int>& rows_of_k, int rows,
+                             const float* view_actions, float* actions) {
+  const auto& chain = candidates_[k].chain;
+  const int n = static_cast<int>(rows_of_k.size());
+  const bool all_rows = n == rows;
+  // gather the rows this candidate won (all of them, often)
+  gather_act_.resize(static_cast<std::size_t>(n) * act_dim_);
+  gather_out_.resize(gather_act_.size());
+  for (int i = 0; i < n; ++i) {
+    std::memcpy(gather_act_.data() + i * act_dim_, view_actions + rows_of_k[i] * act_dim_,
+                act_dim_ * sizeof(float));
+  }
+  // undo the chain right to left; transform j sees the observation it was applied to
+  for (int j = static_cast<int>(chain.size()) - 1; j >= 0; --j) {
+    const float* stage_obs = stages_[k][j].data();
+    if (!all_rows) {
+      gather_obs_.resize(static_cast<std::size_t>(n) * obs_dim_);
+      for (int i = 0; i < n; ++i) {
+        std::memcpy(gather_obs_.data() + i * obs_dim_, stage_obs + rows_of_k[i] * obs_dim_,
+                    obs_dim_ * sizeof(float));
+      }
+      stage_obs = gather_obs_.data();
+    }
+    chain[j]->TransformAction(stage_obs, gather_act_.data(), gather_out_.data(), n);
+    gather_act_.swap(gather_out_);
+  }
+  for (int i = 0; i < n; ++i) {
+    std::memcpy(actions + rows_of_k[i] * act_dim_, gather_act_.data() + i * act_dim_,
+                act_dim_ * sizeof(float));
+  }
+}
+
+void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int rows, float* actions,
+                         StepChoice* choices) {
+  const int K1 = num_candidates();
+  if (K1 == 1) {  // the base policy: no critic call needed
+    model.Act(obs, rows, actions);
+    for (int r = 0; r < rows; ++r) choices[r] = StepChoice{};
+    return;
+  }
+  ForwardViews(obs, rows);
+  values_.resize(static_cast<std::size_t>(K1) * rows);
+  model.Value(views_.data(), static_cast<int64_t>(K1) * rows, values_.data());
+
+  std::vector<std::vector<int>> rows_of(K1);
+  for (int r = 0; r < rows; ++r) {
+    int best = 0;
+    for (int k = 1; k < K1; ++k) {
+      if (values_[k * rows + r] > values_[best * rows + r]) best = k;  // strict: ties to lower k
+    }
+    choices[r] = {best, values_[best * rows + r] - values_[r]};
+    rows_of[best].push_back(r);
+  }
+
+  if (mode_ == ChooseMode::kValue) {
+    chosen_obs_.resize(static_cast<std::size_t>(rows) * obs_dim_);
+    for (int r = 0; r < rows; ++r) {
+      std::memcpy(chosen_obs_.data() + r * obs_dim_,
+                  views_.data() + (static_cast<std::size_t>(choices[r].winner) * rows + r) * obs_dim_,
+                  obs_dim_ * sizeof(float));
+    }
+    view_actions_.resize(static_cast<std::size_t>(rows) * act_dim_);
+    model.Act(chosen_obs_.data(), rows, view_actions_.data());
+    std::memcpy(actions, view_actions_.data(), view_actions_.size() * sizeof(float));  // identity rows
+    for (int k = 1; k < K1; ++k) {
+      if (!rows_of[k].empty()) MapBack(k, rows_of[k], rows, view_actions_.data(), actions);
+    }
+    return;
+  }
+
+  // kAverage: every view acts, every action is mapped back, the mean is taken
+  view_actions_.resize(static_cast<std::size_t>(K1) * rows * act_dim_);
+  model.Act(views_.data(), static_cast<int64_t>(K1) * rows, view_actions_.data());
+  std::vector<int> all(rows);
+  for (int r = 0; r < rows; ++r) all[r] = r;
+  std::vector<float> mapped(static_cast<std::size_t>(rows) * act_dim_);
+  std::memcpy(actions, view_actions_.data(), mapped.size() * sizeof(float));
+  for (int k = 1; k < K1; ++k) {
+    MapBack(k, all, rows, view_actions_.data() + static_cast<std::size_t>(k) * rows * act_dim_,
+            mapped.data());
+    for (std::size_t i = 0; i < mapped.size(); ++i) actions[i] += mapped[i];
+  }
+  for (std::size_t i = 0; i < mapped.size(); ++i) actions[i] /= static_cast<float>(K1);
+}
+
+}  // namespace symx

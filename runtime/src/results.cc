@@ -1,0 +1,258 @@
+#include "symx/runtime/results.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+
+namespace symx {
+namespace {
+
+std::string Fmt(const char* format, double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), format, v);
+  return buf;
+}
+
+std::string JsonString(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    switch (c) {
+      case '"': out += "\\\""; break;
+      case '\\': out += "\\\\"; break;
+      case '\n': out += "\\n"; break;
+      case '\t': out += "\\t"; break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          out += Fmt("\\u%04x", static_cast<unsigned char>(c));
+        } else {
+          out += c;
+        }
+    }
+  }
+  return out + "\"";
+}
+
+std::string JsonNumber(double v) { return std::isfinite(v) ? Fmt("%.10g", v) : "null"; }
+
+template <typename T, typename F>
+std::string JsonArray(const std::vector<T>& values, F&& f) {
+  std::string out = "[";
+  for (std::size_t i = 0; i < values.size(); ++i) out += (i ? ", " : "") + f(values[i]);
+  return out + "]";
+}
+
+std::string WinsText(const JobResult& job, const EpisodeResult& e) {
+  std::string out;
+  for (std::size_t k = 0; k < e.wins.size(); ++k) {
+    out += (k ? "|" : "") + job.candidate_labels[k] + ":" + std::to_string(e.wins[k]);
+  }
+  return out;
+}
+
+std::vector<std::string> Split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream in(s);
+  std::string item;
+  while (std::getline(in, item, sep)) out.push_back(item);
+  if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+void MeanStd(const std::vector<double>& v, double* mean, double* stddev) {
+  double m = 0, s = 0;
+  for (double x : v) m += x;
+  m /= std::max<std::size_t>(v.size(), 1);
+  for (double x : v) s += (x - m) * (x - m);
+  *mean = m;
+  *stddev = std::sqrt(s / std::max<std::size_t>(v.size(), 1));
+}
+
+constexpr const char* kEpisodeHeader =
+    "model_set,model,policy,episode,seed,return,min_distance,final_distance,success,wins,"
+    "mean_value_gap";
+
+std::string EpisodeRow(const JobResult& job, const EpisodeResult& e) {
+  std::string row = job.model_set + "," + job.model_file + "," + job.policy + "," +
+                    std::to_string(e.episode) + "," + std::to_string(e.seed) + "," +
+                    Fmt("%.9g", e.episode_return) + "," + Fmt("%.9g", e.min_distance) + "," +
+                    Fmt("%.9g", e.final_distance) + "," + (e.success ? "1" : "0") + "," +
+                    WinsText(job, e) + "," + Fmt("%.9g", e.mean_value_gap);
+  return row;
+}
+
+}  // namespace
+
+std::string JobFileName(const JobResult& job) {
+  return job.model_set + "__" + std::filesystem::path(job.model_file).stem().string() + "__" +
+         job.policy + ".csv";
+}
+
+std::string JobCsv(const JobResult& job, const std::string& fingerprint) {
+  std::string out = "# fingerprint: " + fingerprint + "\n" + kEpisodeHeader + "\n";
+  for (const auto& e : job.episodes) out += EpisodeRow(job, e) + "\n";
+  return out;
+}
+
+std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint) {
+  std::ifstream in(path);
+  if (!in) return std::nullopt;
+  std::string line;
+  if (!std::getline(in, line) || line != "# fingerprint: " + fingerprint) return std::nullopt;
+  if (!std::getline(in, line) || line != kEpisodeHeader) return std::nullopt;
+  JobResult job;
+  try {
+    while (std::getline(in, line)) {
+      const auto f = Split(line, ',');
+      if (f.size() != 11) return std::nullopt;
+      job.model_set = f[0];
+      job.model_file = f[1];
+      job.policy = f[2];
+      EpisodeResult e;
+      e.episode = std::stoi(f[3]);
+      e.seed = std::stoull(f[4]);
+      e.episode_return = std::stod(f[5]);
+      e.min_distance = std::stod(f[6]);
+      e.final_distance = std::stod(f[7]);
+      e.success = f[8] == "1";
+      std::vector<std::string> labels;
+      for (const auto& w : Split(f[9], '|')) {
+        const auto colon = w.rfind(':');
+        if (colon == std::string::npos) return std::nullopt;
+        labels.push_back(w.substr(0, colon));
+        e.wins.push_back(std::stoi(w.substr(colon + 1)));
+      }
+      job.candidate_labels = labels;
+      e.mean_value_gap = std::stod(f[10]);
+      job.episodes.push_back(std::move(e));
+    }
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  if (job.episodes.empty()) return std::nullopt;
+  return job;
+}
+
+std::string EpisodesCsv(const std::vector<JobResult>& jobs) {
+  std::string out = std::string(kEpisodeHeader) + "\n";
+  for (const auto& job : jobs) {
+    for (const auto& e : job.episodes) out += EpisodeRow(job, e) + "\n";
+  }
+  return out;
+}
+
+RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline) {
+  RunSummary summary;
+  summary.baseline = baseline;
+  // groups in first-seen order; per group, per model file
+  std::map<std::pair<std::string, std::string>, std::size_t> index;
+  std::map<std::tuple<std::string, std::string, std::string>, std::pair<double, double>> per_model;
+  for (const auto& job : jobs) {
+    const auto key = std::make_pair(job.model_set, job.policy);
+    if (!index.count(key)) {
+      index[key] = summary.groups.size();
+      GroupSummary g;
+      g.model_set = job.model_set;
+      g.policy = job.policy;
+      g.candidate_labels = job.candidate_labels;
+      g.win_fraction.assign(job.candidate_labels.size(), 0.0);
+      summary.groups.push_back(std::move(g));
+    }
+    GroupSummary& g = summary.groups[index[key]];
+    double successes = 0, returns = 0, gap = 0;
+    for (const auto& e : job.episodes) {
+      successes += e.success;
+      returns += e.episode_return;
+      gap += e.mean_value_gap;
+      for (std::size_t k = 0; k < e.wins.size() && k < g.win_fraction.size(); ++k) g.win_fraction[k] += e.wins[k];
+    }
+    const double n = static_cast<double>(job.episodes.size());
+    summary.episodes_per_job = static_cast<int>(job.episodes.size());
+    g.model_files.push_back(job.model_file);
+    g.model_success.push_back(100.0 * successes / n);
+    g.model_return.push_back(returns / n);
+    g.mean_value_gap += gap / n;
+    per_model[{job.model_set, job.policy, job.model_file}] = {100.0 * successes / n, returns / n};
+  }
+  for (auto& g : summary.groups) {
+    g.models = static_cast<int>(g.model_files.size());
+    MeanStd(g.model_success, &g.success_mean, &g.success_std);
+    MeanStd(g.model_return, &g.return_mean, &g.return_std);
+    g.mean_value_gap /= std::max(g.models, 1);
+    double steps = 0;
+    for (double w : g.win_fraction) steps += w;
+    for (double& w : g.win_fraction) w = steps > 0 ? w / steps : 0;
+    for (double s : g.model_success) g.above_90 += s > 90.0;
+    if (baseline.empty()) continue;
+    int improved = 0, at_least = 0, compared = 0;
+    for (int m = 0; m < g.models; ++m) {
+      auto it = per_model.find({g.model_set, baseline, g.model_files[m]});
+      if (it == per_model.end()) continue;
+      ++compared;
+      improved += g.model_return[m] > it->second.second;
+      at_least += g.model_success[m] >= it->second.first;
+    }
+    if (compared == g.models) {
+      g.reward_improved = improved;
+      g.success_at_least = at_least;
+    }
+  }
+  return summary;
+}
+
+std::string SummaryJson(const RunSummary& s) {
+  std::string out = "{\n  \"baseline\": " + JsonString(s.baseline) + ",\n  \"episodes_per_model\": " +
+                    std::to_string(s.episodes_per_job) + ",\n  \"groups\": [\n";
+  for (std::size_t i = 0; i < s.groups.size(); ++i) {
+    const GroupSummary& g = s.groups[i];
+    out += "    {\n";
+    out += "      \"model_set\": " + JsonString(g.model_set) + ",\n";
+    out += "      \"policy\": " + JsonString(g.policy) + ",\n";
+    out += "      \"models\": " + std::to_string(g.models) + ",\n";
+    out += "      \"success_mean_percent\": " + JsonNumber(g.success_mean) + ",\n";
+    out += "      \"success_std_percent\": " + JsonNumber(g.success_std) + ",\n";
+    out += "      \"return_mean\": " + JsonNumber(g.return_mean) + ",\n";
+    out += "      \"return_std\": " + JsonNumber(g.return_std) + ",\n";
+    out += "      \"models_above_90_percent\": " + std::to_string(g.above_90) + ",\n";
+    out += "      \"models_reward_improved_vs_baseline\": " +
+           (g.reward_improved < 0 ? std::string("null") : std::to_string(g.reward_improved)) + ",\n";
+    out += "      \"models_success_at_least_baseline\": " +
+           (g.success_at_least < 0 ? std::string("null") : std::to_string(g.success_at_least)) + ",\n";
+    out += "      \"mean_value_gap\": " + JsonNumber(g.mean_value_gap) + ",\n";
+    out += "      \"candidates\": " + JsonArray(g.candidate_labels, JsonString) + ",\n";
+    out += "      \"win_fraction\": " + JsonArray(g.win_fraction, JsonNumber) + ",\n";
+    out += "      \"model_files\": " + JsonArray(g.model_files, JsonString) + ",\n";
+    out += "      \"model_success_percent\": " + JsonArray(g.model_success, JsonNumber) + ",\n";
+    out += "      \"model_mean_return\": " + JsonArray(g.model_return, JsonNumber) + "\n";
+    out += i + 1 < s.groups.size() ? "    },\n" : "    }\n";
+  }
+  return out + "  ]\n}\n";
+}
+
+std::string SummaryTable(const RunSummary& s) {
+  std::string out;
+  char line[512];
+  std::snprintf(line, sizeof(line), "%-16s %-22s %6s %18s %16s %9s %12s %12s  %s\n", "models", "policy",
+                "n", "success % (mean+-std)", "return (mean+-std)", ">90%", "reward up", "success >=",
+                "steps won per candidate");
+  out += line;
+  for (const auto& g : s.groups) {
+    std::string wins;
+    for (std::size_t k = 0; k < g.win_fraction.size(); ++k) {
+      wins += (k ? " " : "") + g.candidate_labels[k] + " " + Fmt("%.1f%%", 100.0 * g.win_fraction[k]);
+    }
+    const std::string up = g.reward_improved < 0 || g.policy == s.baseline
+                               ? "-" : std::to_string(g.reward_improved) + "/" + std::to_string(g.models);
+    const std::string ge = g.success_at_least < 0 || g.policy == s.baseline
+                               ? "-" : std::to_string(g.success_at_least) + "/" + std::to_string(g.models);
+    std::snprintf(line, sizeof(line), "%-16s %-22s %6d %10.2f +- %6.2f %8.2f +- %5.2f %9d %12s %12s  %s\n",
+                  g.model_set.c_str(), g.policy.c_str(), g.models, g.success_mean, g.success_std,
+                  g.return_mean, g.return_std, g.above_90, up.c_str(), ge.c_str(), wins.c_str());
+    out += line;
+  }
+  return out;
+}
+
+}  // namespace symx

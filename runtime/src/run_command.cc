@@ -1,0 +1,238 @@
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <set>
+#include <thread>
+
+#include "symx/envs/widowx_spec.h"
+#include "symx/runtime/atomic_file.h"
+#include "symx/runtime/commands.h"
+#include "symx/runtime/evaluator.h"
+#include "symx/runtime/figures.h"
+#include "symx/runtime/model.h"
+#include "symx/runtime/results.h"
+#include "symx/runtime/run_config.h"
+#include "symx/runtime/symmetry_set.h"
+
+namespace symx {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+struct Job {
+  JobResult result;  // identity fields filled before running
+  const ActorCriticModel* model = nullptr;
+  const PolicyConfig* policy = nullptr;
+  std::string fingerprint;
+  std::string file;
+  bool done = false;
+};
+
+// FNV-1a: a stable hash for job fingerprints
+std::string Fnv1a(const std::string& text) {
+  uint64_t h = 1469598103934665603ULL;
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ULL;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
+                        const std::string& model_file) {
+  std::string text = "v1|" + std::string(StartModeName(config.env.options.start)) + "|" +
+                     std::to_string(config.env.options.base_low) + "|" +
+                     std::to_string(config.env.options.base_high) + "|" +
+                     std::to_string(config.env.episodes) + "|" + std::to_string(config.env.seed) +
+                     "|" + (policy.mode == ChooseMode::kValue ? "value" : "average");
+  for (const auto& chain : policy.candidates) {
+    text += "|[";
+    for (const auto& name : chain) {
+      for (const auto& p : config.plugins) {
+        if (p.name != name) continue;
+        text += set.Get(name).library().path() + "{";
+        for (const auto& [k, v] : p.params) text += k + "=" + v + ";";
+        text += "}";
+      }
+    }
+    text += "]";
+  }
+  std::error_code ec;
+  const auto size = fs::file_size(model_file, ec);
+  const auto mtime = fs::last_write_time(model_file, ec).time_since_epoch().count();
+  text += "|" + model_file + "|" + std::to_string(size) + "|" + std::to_string(mtime);
+  return Fnv1a(text);
+}
+
+void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jobs_done, int jobs,
+                  double seconds) {
+  const double pct = total_steps ? 100.0 * steps.load() / total_steps : 100.0;
+  std::fprintf(stderr, "\r  %5.1f%%  jobs %d/%d  %.1f s  %.0fk steps/s   ", pct, jobs_done, jobs, seconds,
+               seconds > 0 ? steps.load() / seconds / 1000.0 : 0.0);
+  std::fflush(stderr);
+}
+
+}  // namespace
+
+int RunCommand(const std::string& config_path, const RunOptions& options) {
+  try {
+    RunConfig config = LoadRunConfig(config_path);
+    if (!options.output.empty()) config.output = fs::absolute(options.output).lexically_normal().string();
+    if (options.threads > 0) config.threads = options.threads;
+    if (!options.figures) config.figures = false;
+    UseSingleThreadedTorch();
+
+    const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
+    std::map<std::string, std::unique_ptr<ActorCriticModel>> models;
+    for (const auto& set : config.model_sets) {
+      std::set<std::string> stems;
+      for (const auto& file : set.files) {
+        if (!stems.insert(fs::path(file).stem().string()).second) {
+          throw ConfigError(config.file + ": models." + set.name + ": two files share the name '" +
+                            fs::path(file).stem().string() + "'; results are keyed by it");
+        }
+        if (!models.count(file)) models[file] = ActorCriticModel::Load(file, kObsDim, kActDim);
+      }
+    }
+
+    // jobs: model set x model x policy; finished ones come from an earlier run
+    const std::string jobs_dir = (fs::path(config.output) / "jobs").string();
+    fs::create_directories(jobs_dir);
+    std::vector<Job> jobs;
+    for (const auto& set : config.model_sets) {
+      for (const auto& file : set.files) {
+        for (const auto& policy : config.policies) {
+          if (std::find(policy.model_sets.begin(), policy.model_sets.end(), set.name) ==
+              policy.model_sets.end()) {
+            continue;
+          }
+          Job job;
+          job.result.model_set = set.name;
+          job.result.model_file = file;
+          job.result.policy = policy.name;
+          job.result.candidate_labels = {"identity"};
+          for (const auto& c : symmetries.CandidatesOf(policy)) job.result.candidate_labels.push_back(c.label);
+          job.model = models[file].get();
+          job.policy = &policy;
+          job.fingerprint = Fingerprint(config, policy, symmetries, file);
+          job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
+          if (!options.fresh) {
+            if (auto previous = ReadJobCsv(job.file, job.fingerprint)) {
+              job.result.episodes = std::move(previous->episodes);
+              job.done = true;
+            }
+          }
+          jobs.push_back(std::move(job));
+        }
+      }
+    }
+    WriteFileAtomically((fs::path(config.output) / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
+
+    int resumed = 0;
+    for (const auto& job : jobs) resumed += job.done;
+    const int64_t steps_per_job = static_cast<int64_t>(config.env.episodes) * config.env.options.episode_steps;
+    std::printf("symx run: %zu jobs (%zu models, %zu policies, %d episodes each)%s\n", jobs.size(),
+                models.size(), config.policies.size(), config.env.episodes,
+                resumed ? (", " + std::to_string(resumed) + " already done").c_str() : "");
+    std::fflush(stdout);
+
+    // run the rest across the thread pool
+    g_stop.store(false);
+    struct sigaction action {};
+    action.sa_handler = OnSignal;
+    struct sigaction old_int {}, old_term {};
+    sigaction(SIGINT, &action, &old_int);
+    sigaction(SIGTERM, &action, &old_term);
+
+    std::atomic<std::size_t> next{0};
+    std::atomic<int64_t> steps{0};
+    std::atomic<int> finished{resumed};
+    std::mutex error_mutex;
+    std::string first_error;
+    const auto start = std::chrono::steady_clock::now();
+    auto worker = [&] {
+      while (!g_stop.load()) {
+        const std::size_t i = next.fetch_add(1);
+        if (i >= jobs.size()) return;
+        Job& job = jobs[i];
+        if (job.done) continue;
+        try {
+          SymmetryPolicy policy(symmetries.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim);
+          job.result.episodes = EvaluateJob(*job.model, policy, config.env, &g_stop, &steps);
+          WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
+          job.done = true;
+          finished.fetch_add(1);
+        } catch (const Interrupted&) {
+          return;
+        } catch (const std::exception& e) {
+          std::lock_guard<std::mutex> lock(error_mutex);
+          if (first_error.empty()) first_error = e.what();
+          g_stop.store(true);
+          return;
+        }
+      }
+    };
+    std::vector<std::thread> pool;
+    for (int t = 0; t < config.threads; ++t) pool.emplace_back(worker);
+    const bool show = options.progress && ::isatty(STDERR_FILENO);
+    const int64_t total_steps = (static_cast<int64_t>(jobs.size()) - resumed) * steps_per_job;
+    while (show && finished.load() < static_cast<int>(jobs.size()) && !g_stop.load()) {
+      const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      ShowProgress(steps, total_steps, finished.load(), static_cast<int>(jobs.size()), s);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+    }
+    for (auto& t : pool) t.join();
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (show) std::fprintf(stderr, "\r%80s\r", "");
+    sigaction(SIGINT, &old_int, nullptr);
+    sigaction(SIGTERM, &old_term, nullptr);
+
+    if (!first_error.empty()) {
+      std::fprintf(stderr, "symx run: %s\n", first_error.c_str());
+      return 1;
+    }
+    if (finished.load() < static_cast<int>(jobs.size())) {
+      std::fprintf(stderr,
+                   "symx run: interrupted; %d of %zu jobs finished and kept in %s; rerun the same "
+                   "command to resume\n",
+                   finished.load(), jobs.size(), jobs_dir.c_str());
+      return kExitInterrupted;
+    }
+
+    std::vector<JobResult> results;
+    for (auto& job : jobs) results.push_back(std::move(job.result));
+    const RunSummary summary = Summarize(results, config.baseline);
+    WriteFileAtomically((fs::path(config.output) / "episodes.csv").string(), EpisodesCsv(results));
+    WriteFileAtomically((fs::path(config.output) / "summary.json").string(), SummaryJson(summary));
+    std::printf("%s", SummaryTable(summary).c_str());
+    std::printf("symx run: %.2f s, %.0f control steps/s; results in %s\n", seconds,
+                seconds > 0 ? steps.load() / seconds : 0.0, config.output.c_str());
+    if (config.figures) {
+      std::string message;
+      if (DrawFigures(config.output, &message)) {
+        std::printf("symx run: figures: %s\n", message.c_str());
+      } else {
+        std::fprintf(stderr, "symx run: warning: no figures drawn: %s\n", message.c_str());
+      }
+    }
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "symx run: %s\n", e.what());
+    return 1;
+  }
+}
+
+}  // namespace symx

@@ -1,0 +1,266 @@
+#include "symx/runtime/run_config.h"
+
+#include <glob.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <set>
+
+namespace symx {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string Resolve(const std::string& path, const std::string& dir) {
+  fs::path p(path);
+  if (p.is_relative()) p = fs::path(dir) / p;
+  return p.lexically_normal().string();
+}
+
+// a plugin parameter value: a scalar's text or a list's items joined by spaces
+std::string ParamText(const YamlValue& v) {
+  if (v.IsScalar()) return v.As<std::string>();
+  if (v.IsSequence()) {
+    std::string out;
+    for (const YamlValue& item : v.Items()) {
+      if (!item.IsScalar()) item.Fail("expected a scalar (plugin parameters are scalars or lists of scalars)");
+      out += (out.empty() ? "" : " ") + item.As<std::string>();
+    }
+    return out;
+  }
+  v.Fail("expected a scalar or a list of scalars");
+}
+
+EnvConfig ReadEnv(const YamlValue& value) {
+  YamlMap m(value, {"task", "start", "base_range", "episodes", "seed", "batch"});
+  EnvConfig env;
+  env.task = m.Get<std::string>("task", "widowx_reach");
+  if (env.task != "widowx_reach") m.Child("task").Fail("expected 'widowx_reach', got '" + env.task + "'");
+  if (auto start = m.Find("start")) {
+    try {
+      env.options.start = ParseStartMode(start->As<std::string>());
+    } catch (const std::invalid_argument& e) {
+      start->Fail(e.what());
+    }
+  }
+  if (auto range = m.Find("base_range")) {
+    const std::vector<double> r = range->AsList<double>();
+    if (r.size() != 2 || !(r[0] <= r[1])) range->Fail("expected [low, high] with low <= high");
+    env.options.base_low = r[0];
+    env.options.base_high = r[1];
+  }
+  env.episodes = m.Get<int>("episodes", 100);
+  if (env.episodes < 1) m.Child("episodes").Fail("expected at least 1 episode");
+  env.seed = m.Get<uint64_t>("seed", 0);
+  env.batch = m.Get<int>("batch", 0);
+  if (env.batch < 0) m.Child("batch").Fail("expected 0 (all episodes at once) or a positive batch size");
+  return env;
+}
+
+std::vector<ModelSetConfig> ReadModels(const YamlValue& value, const std::string& dir) {
+  std::vector<ModelSetConfig> sets;
+  if (!value.IsMap()) value.Fail("expected a map of model set name -> file, glob or list of them");
+  for (const auto& [name, patterns] : value.Entries()) {
+    ModelSetConfig set{name, {}};
+    for (const std::string& pattern : patterns.AsList<std::string>()) {
+      std::vector<std::string> files = ExpandGlob(pattern, dir);
+      if (files.empty()) {
+        patterns.Fail("no model file matches '" + pattern + "' (resolved to " + Resolve(pattern, dir) + ")");
+      }
+      set.files.insert(set.files.end(), files.begin(), files.end());
+    }
+    if (set.files.empty()) patterns.Fail("model set '" + name + "' lists no files");
+    sets.push_back(std::move(set));
+  }
+  if (sets.empty()) value.Fail("expected at least one model set");
+  return sets;
+}
+
+std::vector<PluginConfig> ReadPlugins(const YamlValue& value) {
+  std::vector<PluginConfig> plugins;
+  std::set<std::string> names;
+  for (const YamlValue& item : value.Items()) {
+    YamlMap m(item, {"name", "library", "params"});
+    PluginConfig p;
+    p.name = m.Get<std::string>("name");
+    p.library = m.Get<std::string>("library");
+    p.where = item.Where();
+    if (p.name == "identity") m.Child("name").Fail("'identity' is built in; choose another name");
+    if (!names.insert(p.name).second) {
+      m.Child("name").Fail("two plugins are declared under the name '" + p.name + "'");
+    }
+    if (auto params = m.Find("params")) {
+      if (!params->IsNull()) {
+        for (const auto& [key, v] : params->Entries()) p.params.emplace_back(key, ParamText(v));
+      }
+    }
+    plugins.push_back(std::move(p));
+  }
+  return plugins;
+}
+
+std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector<PluginConfig>& plugins,
+                                       const std::vector<ModelSetConfig>& sets) {
+  std::set<std::string> declared;
+  for (const auto& p : plugins) declared.insert(p.name);
+  auto check_plugin = [&](const YamlValue& v) {
+    const std::string name = v.As<std::string>();
+    if (!declared.count(name)) {
+      std::vector<std::string> names(declared.begin(), declared.end());
+      v.Fail("policy names undeclared plugin '" + name + "' (declared: " +
+             (names.empty() ? std::string("none") : JoinNames(names)) + ")");
+    }
+    return name;
+  };
+  std::vector<PolicyConfig> policies;
+  for (const auto& [name, body] : value.Entries()) {
+    YamlMap m(body, {"candidates", "choose", "models"});
+    PolicyConfig p;
+    p.name = name;
+    for (const YamlValue& c : m.Child("candidates").Items()) {
+      std::vector<std::string> chain;
+      if (c.IsSequence()) {
+        for (const YamlValue& link : c.Items()) chain.push_back(check_plugin(link));
+        if (chain.empty()) c.Fail("a composition needs at least one plugin");
+      } else {
+        chain.push_back(check_plugin(c));
+      }
+      p.candidates.push_back(std::move(chain));
+    }
+    const std::string choose = m.Get<std::string>("choose", "value");
+    if (choose == "value") {
+      p.mode = ChooseMode::kValue;
+    } else if (choose == "average") {
+      p.mode = ChooseMode::kAverage;
+    } else {
+      m.Child("choose").Fail("expected 'value' or 'average', got '" + choose + "'");
+    }
+    if (auto models = m.Find("models")) {
+      for (const YamlValue& s : models->Items()) {
+        const std::string set = s.As<std::string>();
+        bool known = false;
+        for (const auto& ms : sets) known = known || ms.name == set;
+        if (!known) s.Fail("unknown model set '" + set + "'");
+        p.model_sets.push_back(set);
+      }
+    } else {
+      for (const auto& ms : sets) p.model_sets.push_back(ms.name);
+    }
+    policies.push_back(std::move(p));
+  }
+  if (policies.empty()) value.Fail("expected at least one policy");
+  return policies;
+}
+
+}  // namespace
+
+std::vector<std::string> ExpandGlob(const std::string& pattern, const std::string& dir) {
+  const std::string full = Resolve(pattern, dir);
+  std::vector<std::string> out;
+  glob_t g;
+  if (::glob(full.c_str(), 0, nullptr, &g) == 0) {
+    for (size_t i = 0; i < g.gl_pathc; ++i) {
+      if (fs::is_regular_file(g.gl_pathv[i])) out.emplace_back(g.gl_pathv[i]);
+    }
+  }
+  ::globfree(&g);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+RunConfig LoadRunConfig(const std::string& path) {
+  const YamlDocument doc = YamlDocument::Load(path);
+  RunConfig c;
+  c.file = path;
+  c.dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
+  YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
+                           "threads", "figures"});
+  c.env = ReadEnv(top.Child("env"));
+  c.model_sets = ReadModels(top.Child("models"), c.dir);
+  if (auto pp = top.Find("plugin_path")) {
+    for (const std::string& d : pp->AsList<std::string>()) {
+      const std::string resolved = Resolve(d, c.dir);
+      if (!fs::is_directory(resolved)) pp->Fail("plugin folder '" + d + "' does not exist (resolved to " + resolved + ")");
+      c.plugin_path.push_back(resolved);
+    }
+  }
+  if (auto plugins = top.Find("plugins")) {
+    if (!plugins->IsNull()) c.plugins = ReadPlugins(*plugins);
+  }
+  c.policies = ReadPolicies(top.Child("policies"), c.plugins, c.model_sets);
+  c.baseline = top.Get<std::string>("baseline", "");
+  if (c.baseline.empty()) {
+    for (const auto& p : c.policies) {
+      if (p.candidates.empty()) {
+        c.baseline = p.name;
+        break;
+      }
+    }
+  } else {
+    bool found = false;
+    for (const auto& p : c.policies) found = found || p.name == c.baseline;
+    if (!found) top.Child("baseline").Fail("no policy named '" + c.baseline + "'");
+  }
+  c.output = Resolve(top.Get<std::string>("output"), c.dir);
+  c.threads = top.Get<int>("threads", 2);
+  if (c.threads < 1) top.Child("threads").Fail("expected at least 1 thread");
+  c.figures = top.Get<bool>("figures", true);
+  return c;
+}
+
+std::string ResolvedConfigYaml(const RunConfig& c) {
+  YAML::Emitter out;
+  out << YAML::BeginMap;
+  out << YAML::Key << "env" << YAML::Value << YAML::BeginMap;
+  out << YAML::Key << "task" << YAML::Value << c.env.task;
+  out << YAML::Key << "start" << YAML::Value << StartModeName(c.env.options.start);
+  out << YAML::Key << "base_range" << YAML::Value << YAML::Flow << YAML::BeginSeq
+      << c.env.options.base_low << c.env.options.base_high << YAML::EndSeq;
+  out << YAML::Key << "episodes" << YAML::Value << c.env.episodes;
+  out << YAML::Key << "seed" << YAML::Value << c.env.seed;
+  out << YAML::Key << "batch" << YAML::Value << c.env.batch;
+  out << YAML::EndMap;
+  out << YAML::Key << "models" << YAML::Value << YAML::BeginMap;
+  for (const auto& s : c.model_sets) {
+    out << YAML::Key << s.name << YAML::Value << YAML::BeginSeq;
+    for (const auto& f : s.files) out << f;
+    out << YAML::EndSeq;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "plugin_path" << YAML::Value << YAML::BeginSeq;
+  for (const auto& d : c.plugin_path) out << d;
+  out << YAML::EndSeq;
+  out << YAML::Key << "plugins" << YAML::Value << YAML::BeginSeq;
+  for (const auto& p : c.plugins) {
+    out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name << YAML::Key << "library"
+        << YAML::Value << p.library << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
+    for (const auto& [k, v] : p.params) out << YAML::Key << k << YAML::Value << v;
+    out << YAML::EndMap << YAML::EndMap;
+  }
+  out << YAML::EndSeq;
+  out << YAML::Key << "policies" << YAML::Value << YAML::BeginMap;
+  for (const auto& p : c.policies) {
+    out << YAML::Key << p.name << YAML::Value << YAML::BeginMap;
+    out << YAML::Key << "candidates" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+    for (const auto& chain : p.candidates) {
+      if (chain.size() == 1) {
+        out << chain[0];
+      } else {
+        out << YAML::Flow << chain;
+      }
+    }
+    out << YAML::EndSeq;
+    out << YAML::Key << "choose" << YAML::Value << (p.mode == ChooseMode::kValue ? "value" : "average");
+    out << YAML::Key << "models" << YAML::Value << YAML::Flow << p.model_sets;
+    out << YAML::EndMap;
+  }
+  out << YAML::EndMap;
+  out << YAML::Key << "baseline" << YAML::Value << c.baseline;
+  out << YAML::Key << "output" << YAML::Value << c.output;
+  out << YAML::Key << "threads" << YAML::Value << c.threads;
+  out << YAML::Key << "figures" << YAML::Value << c.figures;
+  out << YAML::EndMap;
+  return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace symx

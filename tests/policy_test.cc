@@ -1,0 +1,193 @@
+// The symmetry exploitation policy with real plugins and real TorchScript
+// models made by the project.
+#include "symx/runtime/policy.h"
+
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include "plugin_fixture.h"
+#include "symx/runtime/evaluator.h"
+#include "temp_dir.h"
+#include "test_models.h"
+
+namespace symx {
+namespace {
+
+using testing::MakeTransform;
+
+// critic prefers observations whose obs[1] is negative; the actor's action
+// depends on obs[1] only through its sign-free constant part
+std::unique_ptr<ActorCriticModel> MirrorLovingModel(const std::string& dir) {
+  std::vector<float> value_w(15, 0.0f);
+  value_w[1] = -1.0f;
+  std::vector<float> act_w(6 * 15, 0.0f);
+  const std::string path = dir + "/mirror_loving.pt";
+  testing::SaveLinearModel(path, value_w, 0.0f, act_w, {1.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f});
+  return ActorCriticModel::Load(path, 15, 6);
+}
+
+TEST(SymmetryPolicy, CriticThatPrefersMirroredViewsMakesThePolicyPickAndUnmirror) {
+  const std::string dir = testing::MakeTempDir();
+  auto model = MirrorLovingModel(dir);
+  auto reflect = MakeTransform("reflection");
+  SymmetryPolicy policy({{"reflect", {reflect.get()}}}, ChooseMode::kValue, 15, 6);
+  std::vector<float> obs(2 * 15, 0.0f);
+  obs[1] = 0.1f;        // row 0: mirrored view has obs[1] = -0.1, worth more
+  obs[15 + 1] = -0.1f;  // row 1: identity already best
+  std::vector<float> actions(12);
+  std::vector<StepChoice> choices(2);
+  policy.Act(*model, obs.data(), 2, actions.data(), choices.data());
+  EXPECT_EQ(choices[0].winner, 1);
+  EXPECT_NEAR(choices[0].value_gap, 0.2f, 1e-6);
+  EXPECT_EQ(choices[1].winner, 0);
+  EXPECT_EQ(choices[1].value_gap, 0.0f);
+  EXPECT_THAT(std::vector<float>(actions.begin(), actions.begin() + 6),
+              ::testing::ElementsAre(-1.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));  // action 0 un-mirrored
+  EXPECT_THAT(std::vector<float>(actions.begin() + 6, actions.end()),
+              ::testing::ElementsAre(1.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));
+}
+
+TEST(SymmetryPolicy, TiesGoToTheIdentity) {
+  const std::string dir = testing::MakeTempDir();
+  auto model = MirrorLovingModel(dir);
+  auto reflect = MakeTransform("reflection");
+  SymmetryPolicy policy({{"reflect", {reflect.get()}}}, ChooseMode::kValue, 15, 6);
+  std::vector<float> obs(15, 0.0f);  // obs[1] = 0: both views are worth the same
+  std::vector<float> actions(6);
+  StepChoice choice;
+  policy.Act(*model, obs.data(), 1, actions.data(), &choice);
+  EXPECT_EQ(choice.winner, 0);
+  EXPECT_EQ(actions[0], 1.0f);
+}
+
+TEST(SymmetryPolicy, AverageModeMeansTheMappedBackActions) {
+  const std::string dir = testing::MakeTempDir();
+  auto model = MirrorLovingModel(dir);
+  auto reflect = MakeTransform("reflection");
+  SymmetryPolicy policy({{"reflect", {reflect.get()}}}, ChooseMode::kAverage, 15, 6);
+  std::vector<float> obs(15, 0.0f);
+  obs[1] = 0.3f;
+  std::vector<float> actions(6);
+  StepChoice choice;
+  policy.Act(*model, obs.data(), 1, actions.data(), &choice);
+  EXPECT_EQ(choice.winner, 1);  // still recorded
+  EXPECT_THAT(actions, ::testing::ElementsAre(0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));
+}
+
+TEST(SymmetryPolicy, CompositionAppliesLeftToRightAndMapsBackRightToLeft) {
+  const std::string dir = testing::MakeTempDir();
+  // critic: always prefers the transformed view (value = obs[14], which the swap sets to 1)
+  std::vector<float> value_w(15, 0.0f);
+  value_w[14] = 1.0f;
+  std::vector<float> act_w(6 * 15, 0.0f);
+  act_w[0 * 15 + 0] = 1.0f;  // a0 = obs[0]
+  act_w[1 * 15 + 1] = 1.0f;  // a1 = obs[1]
+  testing::SaveLinearModel(dir + "/m.pt", value_w, 0.0f, act_w, {0, 0, 0, 0, 0, 0});
+  auto model = ActorCriticModel::Load(dir + "/m.pt", 15, 6);
+  // swap: obs 0<->1 and 13<->14 (obs[13] = 1 moves to 14); action 0<->1 on the way back
+  auto swap = MakeTransform("permutation", {{"obs_permutation", "1 0 2 3 4 5 6 7 8 9 10 11 12 14 13"},
+                                            {"action_permutation", "1 0 2 3 4 5"}}, "swap");
+  auto negate0 = MakeTransform("reflection", {{"obs_negate", "0"}, {"action_negate", "0"}}, "neg0");
+  SymmetryPolicy policy({{"swap+neg0", {swap.get(), negate0.get()}}}, ChooseMode::kValue, 15, 6);
+  std::vector<float> obs(15, 0.0f);
+  obs[0] = 2.0f;
+  obs[1] = 3.0f;
+  obs[13] = 1.0f;
+  std::vector<float> actions(6);
+  StepChoice choice;
+  policy.Act(*model, obs.data(), 1, actions.data(), &choice);
+  ASSERT_EQ(choice.winner, 1);
+  // view: swap -> (3, 2), then negate 0 -> (-3, 2); actor: a = (-3, 2)
+  // back: undo neg0 first -> (3, 2), then undo swap -> (2, 3)
+  EXPECT_FLOAT_EQ(actions[0], 2.0f);
+  EXPECT_FLOAT_EQ(actions[1], 3.0f);
+  // the other order gives another view: negate 0 -> (-2, 3), swap -> (3, -2)
+  SymmetryPolicy reversed({{"neg0+swap", {negate0.get(), swap.get()}}}, ChooseMode::kValue, 15, 6);
+  reversed.Act(*model, obs.data(), 1, actions.data(), &choice);
+  // actor on (3, -2) -> a = (3, -2); undo swap -> (-2, 3); undo neg0 -> (2, 3)
+  EXPECT_FLOAT_EQ(actions[0], 2.0f);
+  EXPECT_FLOAT_EQ(actions[1], 3.0f);
+}
+
+TEST(SymmetryPolicy, WithNoCandidatesItIsTheBasePolicyStepForStep) {
+  const std::string dir = testing::MakeTempDir();
+  testing::SaveRandomMlpModel(dir + "/mlp.pt", 7);
+  auto model = ActorCriticModel::Load(dir + "/mlp.pt", 15, 6);
+  EnvConfig env;
+  env.episodes = 6;
+  env.seed = 3;
+  SymmetryPolicy base({}, ChooseMode::kValue, 15, 6);
+  const auto results = EvaluateJob(*model, base, env);
+
+  // the plain loop: act on the observation, step
+  WidowXReachBatch sim(6);
+  sim.ResetAll(3, 0);
+  std::vector<float> a(6 * 6), r(6);
+  std::vector<double> returns(6, 0.0);
+  for (int t = 0; t < kEpisodeSteps; ++t) {
+    model->Act(sim.observations(), 6, a.data());
+    sim.Step(a.data(), r.data());
+    for (int i = 0; i < 6; ++i) returns[i] += r[i];
+  }
+  for (int i = 0; i < 6; ++i) {
+    EXPECT_EQ(results[i].episode_return, returns[i]) << "episode " << i;
+    EXPECT_EQ(results[i].final_distance, sim.distance(i));
+    EXPECT_EQ(results[i].wins, std::vector<int>{kEpisodeSteps});
+  }
+}
+
+TEST(SymmetryPolicy, ACandidateThatNeverWinsChangesNothing) {
+  const std::string dir = testing::MakeTempDir();
+  // critic ignores obs[1] and obs[9], so reflected views always tie
+  testing::SaveScriptModel(dir + "/m.pt", R"(
+def value(self, obs):
+    return obs[:, 0] * 0.0 + obs[:, 2]
+
+def act(self, obs):
+    return torch.stack([obs[:, 3] * -20.0, obs[:, 5] * 20.0, obs[:, 5] * 20.0, obs[:, 4] * 0.0,
+                        obs[:, 4] * 0.0, obs[:, 4] * 0.0], 1)
+)");
+  auto model = ActorCriticModel::Load(dir + "/m.pt", 15, 6);
+  auto reflect = MakeTransform("reflection");
+  EnvConfig env;
+  env.episodes = 5;
+  SymmetryPolicy base({}, ChooseMode::kValue, 15, 6);
+  SymmetryPolicy with({{"reflect", {reflect.get()}}}, ChooseMode::kValue, 15, 6);
+  const auto a = EvaluateJob(*model, base, env);
+  const auto b = EvaluateJob(*model, with, env);
+  for (int i = 0; i < 5; ++i) {
+    EXPECT_EQ(a[i].episode_return, b[i].episode_return);
+    EXPECT_EQ(b[i].wins, (std::vector<int>{kEpisodeSteps, 0}));
+  }
+}
+
+TEST(Evaluator, EpisodesArePairedAcrossPoliciesAndBatchSizes) {
+  const std::string dir = testing::MakeTempDir();
+  testing::SaveRandomMlpModel(dir + "/mlp.pt", 1);
+  auto model = ActorCriticModel::Load(dir + "/mlp.pt", 15, 6);
+  auto rotate = MakeTransform("rotation");
+  EnvConfig env;
+  env.episodes = 7;
+  env.options.start = StartMode::kRandomBase;
+  SymmetryPolicy policy({{"rotate", {rotate.get()}}}, ChooseMode::kValue, 15, 6);
+  const auto all = EvaluateJob(*model, policy, env);
+  env.batch = 3;  // batches of 3, 3 and 1
+  const auto batched = EvaluateJob(*model, policy, env);
+  ASSERT_EQ(batched.size(), 7u);
+  for (int i = 0; i < 7; ++i) {
+    EXPECT_NEAR(all[i].episode_return, batched[i].episode_return, 1e-4) << "episode " << i;
+    EXPECT_EQ(batched[i].episode, i);
+  }
+}
+
+TEST(Evaluator, StopsWhenAskedTo) {
+  const std::string dir = testing::MakeTempDir();
+  testing::SaveRandomMlpModel(dir + "/mlp.pt", 1);
+  auto model = ActorCriticModel::Load(dir + "/mlp.pt", 15, 6);
+  SymmetryPolicy base({}, ChooseMode::kValue, 15, 6);
+  std::atomic<bool> stop{true};
+  EXPECT_THROW(EvaluateJob(*model, base, EnvConfig{}, &stop), Interrupted);
+}
+
+}  // namespace
+}  // namespace symx

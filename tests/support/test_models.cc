@@ -1,0 +1,72 @@
+#include "test_models.h"
+
+#include <torch/script.h>
+#include <torch/torch.h>
+
+namespace symx::testing {
+
+void SaveScriptModel(const std::string& path, const std::string& source) {
+  torch::jit::Module module("SymxTestModel");
+  module.define(source);
+  module.save(path);
+}
+
+void SaveLinearModel(const std::string& path, const std::vector<float>& value_w, float value_b,
+                     const std::vector<float>& act_w, const std::vector<float>& act_b) {
+  const int64_t obs_dim = static_cast<int64_t>(value_w.size());
+  const int64_t act_dim = static_cast<int64_t>(act_b.size());
+  torch::jit::Module module("SymxLinearModel");
+  module.register_buffer("value_w", torch::tensor(value_w).reshape({obs_dim, 1}));
+  module.register_buffer("value_b", torch::tensor({value_b}));
+  module.register_buffer("act_w", torch::tensor(act_w).reshape({act_dim, obs_dim}));
+  module.register_buffer("act_b", torch::tensor(act_b));
+  module.define(R"(
+def value(self, obs):
+    return (torch.matmul(obs, self.value_w) + self.value_b).squeeze(-1)
+
+def act(self, obs):
+    return torch.addmm(self.act_b, obs, self.act_w.t())
+)");
+  module.save(path);
+}
+
+void SaveRandomMlpModel(const std::string& path, uint64_t seed) {
+  torch::manual_seed(seed);
+  torch::jit::Module module("SymxRandomMlp");
+  auto add = [&](const std::string& name, std::vector<int64_t> shape, double scale) {
+    module.register_buffer(name, torch::randn(shape) * scale);
+  };
+  add("a_w1", {64, 15}, 0.3);
+  add("a_b1", {64}, 0.0);
+  add("a_w2", {64, 64}, 0.15);
+  add("a_b2", {64}, 0.0);
+  add("a_w3", {6, 64}, 0.1);
+  add("a_b3", {6}, 0.0);
+  add("c_w1", {64, 15}, 0.3);
+  add("c_b1", {64}, 0.0);
+  add("c_w2", {64, 64}, 0.15);
+  add("c_b2", {64}, 0.0);
+  add("c_w3", {1, 64}, 0.1);
+  add("c_b3", {1}, 0.0);
+  module.register_buffer("obs_mean", torch::zeros({15}));
+  module.register_buffer("obs_var", torch::ones({15}));
+  module.define(R"(
+def normalize(self, obs):
+    return torch.clamp((obs - self.obs_mean) / torch.sqrt(self.obs_var + 1e-8), -10.0, 10.0)
+
+def value(self, obs):
+    x = self.normalize(obs)
+    h = torch.tanh(torch.addmm(self.c_b1, x, self.c_w1.t()))
+    h = torch.tanh(torch.addmm(self.c_b2, h, self.c_w2.t()))
+    return torch.addmm(self.c_b3, h, self.c_w3.t()).squeeze(-1)
+
+def act(self, obs):
+    x = self.normalize(obs)
+    h = torch.tanh(torch.addmm(self.a_b1, x, self.a_w1.t()))
+    h = torch.tanh(torch.addmm(self.a_b2, h, self.a_w2.t()))
+    return torch.addmm(self.a_b3, h, self.a_w3.t())
+)");
+  module.save(path);
+}
+
+}  // namespace symx::testing
