@@ -3,3 +3,13 @@ target_link_libraries(env_bench PRIVATE symx_envs benchmark::benchmark)
 target_compile_options(env_bench PRIVATE ${SYMX_WARNINGS})
 
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_bench.cmake OPTIONAL)
+
+# needs the test models library (tests/support)
+if(TARGET symx_test_models)
+add_executable(runtime_bench runtime_bench.cc)
+target_link_libraries(runtime_bench PRIVATE symx_runtime symx_test_models benchmark::benchmark)
+target_include_directories(runtime_bench PRIVATE ${PROJECT_SOURCE_DIR}/tests/support)
+target_compile_definitions(runtime_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}")
+target_compile_options(runtime_bench PRIVATE ${SYMX_WARNINGS})
+add_dependencies(runtime_bench symx_plugin_reflection symx_plugin_rotation)
+endif()

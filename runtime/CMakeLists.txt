@@ -35,7 +35,9 @@ add_library(symx_runtime STATIC
   src/results.cc
   src/figures.cc
   src/run_command.cc
-  src/plugins_command.cc)
+  src/plugins_command.cc
+  src/verifier.cc
+  src/verify_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
@@ -45,3 +47,8 @@ target_link_libraries(symx PRIVATE symx_runtime CLI11::CLI11)
 target_compile_definitions(symx PRIVATE SYMX_VERSION="${PROJECT_VERSION}")
 target_compile_options(symx PRIVATE ${SYMX_WARNINGS})
 install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+# the figure script sits at <prefix>/share/symx in the build and install trees
+configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_results.py
+  ${CMAKE_BINARY_DIR}/share/symx/plot_results.py COPYONLY)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)

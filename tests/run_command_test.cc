@@ -179,6 +179,27 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   EXPECT_NE(Symx("frobnicate").status, 0);
 }
 
+TEST_F(RunCommandTest, VerifyPassesTheShippedSymmetriesAndFailsAWrongOne) {
+  const Result ok = Symx("verify " SYMX_SOURCE_DIR "/configs/symmetries.yaml --states 200 --clip-states 50");
+  EXPECT_EQ(ok.status, 0) << ok.output;
+  EXPECT_THAT(ok.output, AllOf(HasSubstr("reflect_y: PASS"), HasSubstr("rotate_base: PASS"),
+                               HasSubstr("rotate_base+reflect_y: PASS"), HasSubstr("all 6 transforms")));
+  const std::string wrong = testing::WriteText(
+      dir_ + "/wrong.yaml", "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
+                            "plugins: [{name: flip_x, library: mirror_x}, {name: reflect_y, library: reflection}]\n");
+  const Result bad = Symx("verify " + wrong + " --states 100");
+  EXPECT_EQ(bad.status, 1);
+  EXPECT_THAT(bad.output, AllOf(HasSubstr("flip_x: FAIL"), HasSubstr("reflect_y: PASS"),
+                                HasSubstr("1 of 2 transforms are not symmetries")));
+  EXPECT_THAT(bad.output, ::testing::ContainsRegex("residual [0-9.e+-]+ at obs\\[[03]\\] ee-(shoulder|goal) x"));
+  const Result only = Symx("verify " + wrong + " --plugin reflect_y --states 50");
+  EXPECT_EQ(only.status, 0) << only.output;
+  EXPECT_THAT(only.output, Not(HasSubstr("flip_x")));
+  const Result unknown = Symx("verify " + wrong + " --plugin nope");
+  EXPECT_EQ(unknown.status, 1);
+  EXPECT_THAT(unknown.output, HasSubstr("--plugin nope: no such plugin or composition (have: flip_x, reflect_y)"));
+}
+
 TEST_F(RunCommandTest, PluginsListsWhatItFinds) {
   const Result r = Symx("plugins " + Config());
   ASSERT_EQ(r.status, 0) << r.output;

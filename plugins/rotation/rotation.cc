@@ -44,19 +44,26 @@ class Rotation {
   }
 
   void TransformObs(const float* obs, float* out, int64_t rows, int dim) const {
+    TransformObsWith(obs, obs, out, rows, dim);
+  }
+
+  // the rotation chosen for `reference` (by its q1, or the fixed angle) applied to `obs`
+  void TransformObsWith(const float* reference, const float* obs, float* out, int64_t rows,
+                        int dim) const {
     for (int64_t r = 0; r < rows; ++r) {
       const float* o = obs + r * dim;
       float* m = out + r * dim;
       for (int i = 0; i < dim; ++i) m[i] = o[i];
-      const double theta = o[angle_index_];
-      const double rot = fixed_ ? phi_ : -theta;
+      const double rot = fixed_ ? phi_ : -static_cast<double>(reference[r * dim + angle_index_]);
       const double c = std::cos(rot), s = std::sin(rot);
       for (int v : vectors_) {
         const double x = o[v], y = o[v + 1];
         m[v] = static_cast<float>(c * x - s * y);
         m[v + 1] = static_cast<float>(s * x + c * y);
       }
-      m[angle_index_] = fixed_ ? static_cast<float>(Wrap(theta + phi_)) : 0.0f;
+      // the base angle turns with the arm: q1 + rot (exactly 0 for the state's own q1)
+      const double q1 = fixed_ ? Wrap(o[angle_index_] + rot) : o[angle_index_] + rot;
+      m[angle_index_] = static_cast<float>(q1);
     }
   }
 

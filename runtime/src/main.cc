@@ -28,6 +28,18 @@ int main(int argc, char** argv) {
   auto* plugins = app.add_subcommand("plugins", "list plugin libraries found (and those a config declares)");
   plugins->add_option("config", plugins_config, "run config (YAML)");
 
+  std::string verify_config, verify_only;
+  symx::VerifyOptions verify_options;
+  auto* verify = app.add_subcommand("verify", "check that declared plugins are symmetries of the environment");
+  verify->add_option("config", verify_config, "config declaring the plugins (YAML)")->required();
+  verify->add_option("--plugin", verify_only, "only this plugin or composition (e.g. rotate_base+reflect_y)");
+  verify->add_option("--states", verify_options.states, "interior states sampled")->check(CLI::PositiveNumber);
+  verify->add_option("--clip-states", verify_options.clip_states, "states sampled near the joint clip")
+      ->check(CLI::NonNegativeNumber);
+  verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
+      ->check(CLI::PositiveNumber);
+  verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -37,5 +49,6 @@ int main(int argc, char** argv) {
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);
   if (*plugins) return symx::PluginsCommand(plugins_config);
+  if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
   return 1;
 }

@@ -201,6 +201,17 @@ void SymmetryTransform::TransformObs(const float* obs, float* out, int64_t rows)
   CheckFinite(out, rows, obs_dim_, "transform_obs");
 }
 
+void SymmetryTransform::TransformObsWith(const float* reference, const float* obs, float* out,
+                                         int64_t rows) const {
+  const auto with = library_->descriptor().transform_obs_with;
+  if (with == nullptr) return TransformObs(obs, out, rows);
+  char error[kErrorSize] = "";
+  if (with(instance_, reference, obs, out, rows, obs_dim_, error, sizeof(error)) != SYMX_OK) {
+    throw PluginError("plugin '" + name_ + "': transform_obs_with failed: " + error);
+  }
+  CheckFinite(out, rows, obs_dim_, "transform_obs_with");
+}
+
 void SymmetryTransform::TransformAction(const float* obs, const float* action, float* out,
                                         int64_t rows) const {
   char error[kErrorSize] = "";

@@ -28,7 +28,7 @@ int PluginsCommand(const std::string& config_path) {
     std::vector<std::string> dirs;
     RunConfig config;
     if (!config_path.empty()) {
-      config = LoadRunConfig(config_path);
+      config = LoadRunConfig(config_path, ConfigUse::kPluginsOnly);
       dirs.push_back(config.dir);
       dirs.insert(dirs.end(), config.plugin_path.begin(), config.plugin_path.end());
     }

@@ -168,15 +168,16 @@ std::vector<std::string> ExpandGlob(const std::string& pattern, const std::strin
   return out;
 }
 
-RunConfig LoadRunConfig(const std::string& path) {
+RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
   const YamlDocument doc = YamlDocument::Load(path);
   RunConfig c;
   c.file = path;
   c.dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
   YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
                            "threads", "figures"});
-  c.env = ReadEnv(top.Child("env"));
-  c.model_sets = ReadModels(top.Child("models"), c.dir);
+  const bool run = use == ConfigUse::kRun;
+  if (run || top.Has("env")) c.env = ReadEnv(top.Child("env"));
+  if (run || top.Has("models")) c.model_sets = ReadModels(top.Child("models"), c.dir);
   if (auto pp = top.Find("plugin_path")) {
     for (const std::string& d : pp->AsList<std::string>()) {
       const std::string resolved = Resolve(d, c.dir);
@@ -187,7 +188,7 @@ RunConfig LoadRunConfig(const std::string& path) {
   if (auto plugins = top.Find("plugins")) {
     if (!plugins->IsNull()) c.plugins = ReadPlugins(*plugins);
   }
-  c.policies = ReadPolicies(top.Child("policies"), c.plugins, c.model_sets);
+  if (run || top.Has("policies")) c.policies = ReadPolicies(top.Child("policies"), c.plugins, c.model_sets);
   c.baseline = top.Get<std::string>("baseline", "");
   if (c.baseline.empty()) {
     for (const auto& p : c.policies) {
@@ -201,7 +202,7 @@ RunConfig LoadRunConfig(const std::string& path) {
     for (const auto& p : c.policies) found = found || p.name == c.baseline;
     if (!found) top.Child("baseline").Fail("no policy named '" + c.baseline + "'");
   }
-  c.output = Resolve(top.Get<std::string>("output"), c.dir);
+  if (run || top.Has("output")) c.output = Resolve(top.Get<std::string>("output"), c.dir);
   c.threads = top.Get<int>("threads", 2);
   if (c.threads < 1) top.Child("threads").Fail("expected at least 1 thread");
   c.figures = top.Get<bool>("figures", true);

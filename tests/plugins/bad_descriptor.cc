@@ -21,10 +21,10 @@ const char* const kNoParams[] = {nullptr};
 const symx_plugin* Descriptor() {
 #ifdef SYMX_TEST_BAD_ABI
   static const symx_plugin d = {SYMX_PLUGIN_ABI_VERSION + 1, sizeof(symx_plugin), "wrong_abi", "", kNoParams,
-                                0, 0, 0, &Create, &Destroy, &Obs, &Act};
+                                0, 0, 0, &Create, &Destroy, &Obs, &Act, nullptr};
 #else
   static const symx_plugin d = {SYMX_PLUGIN_ABI_VERSION, sizeof(symx_plugin) - 8, "wrong_size", "", kNoParams,
-                                0, 0, 0, &Create, &Destroy, &Obs, &Act};
+                                0, 0, 0, &Create, &Destroy, &Obs, &Act, nullptr};
 #endif
   return &d;
 }

@@ -10,8 +10,8 @@
  *
  * Semantics: transform_obs maps a batch of observations o to o^m;
  * transform_action maps the actions chosen for o^m back to actions for the
- * real states (it also receives o, for state-dependent action maps). Both
- * must be reentrant: the runtime calls one instance from several threads. */
+ * real states (it also receives o, for state-dependent action maps). All
+ * functions must be reentrant: the runtime calls one instance from several threads. */
 #ifndef SYMX_PLUGIN_ABI_H_
 #define SYMX_PLUGIN_ABI_H_
 
@@ -62,6 +62,14 @@ typedef struct symx_plugin {
   int (*transform_action)(void* instance, const float* obs, const float* action, float* out,
                           int64_t rows, int32_t obs_dim, int32_t act_dim, char* error,
                           size_t error_size);
+  /* Optional (NULL for transforms that do not depend on the state): out[r] =
+   * the transform that T chose for reference[r], applied to obs[r]. For a
+   * state-dependent transform (rotation by -q1) this is how `symx verify`
+   * checks that the dynamics commute with it: the next state is mapped by the
+   * same group element as the current one. transform_obs_with(o, o) must equal
+   * transform_obs(o). */
+  int (*transform_obs_with)(void* instance, const float* reference, const float* obs, float* out,
+                            int64_t rows, int32_t obs_dim, char* error, size_t error_size);
 } symx_plugin;
 
 typedef const symx_plugin* (*symx_plugin_entry_fn)(void);

@@ -16,6 +16,10 @@
 //   };
 //   SYMX_PLUGIN(MirrorY)
 //
+// A transform whose effect depends on the state (like rotating by -q1) also
+// defines TransformObsWith(reference, obs, out, rows, obs_dim): the transform
+// chosen for `reference` applied to `obs` (symx verify needs it).
+//
 // Build it with symx_add_plugin(mirror_y SOURCES mirror_y.cpp) (CMake).
 #ifndef SYMX_PLUGIN_SDK_H_
 #define SYMX_PLUGIN_SDK_H_
@@ -29,6 +33,7 @@
 #include <stdexcept>
 #include <string>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "symx/plugin_abi.h"
@@ -148,6 +153,14 @@ int Guard(char* error, size_t size, F&& f) {
   return SYMX_ERROR;
 }
 
+// Whether T has TransformObsWith (state-dependent transforms).
+template <typename T, typename = void>
+struct HasObsWith : std::false_type {};
+template <typename T>
+struct HasObsWith<T, std::void_t<decltype(std::declval<const T&>().TransformObsWith(
+                         static_cast<const float*>(nullptr), static_cast<const float*>(nullptr),
+                         static_cast<float*>(nullptr), int64_t{0}, 0))>> : std::true_type {};
+
 template <typename T>
 struct Adapter {
   static int Create(const symx_param* params, int32_t n, int32_t obs_dim, int32_t act_dim,
@@ -167,11 +180,22 @@ struct Adapter {
       static_cast<const T*>(instance)->TransformAction(obs, action, out, rows, obs_dim, act_dim);
     });
   }
+  static int TransformObsWith(void* instance, const float* reference, const float* obs, float* out,
+                              int64_t rows, int32_t obs_dim, char* error, size_t size) {
+    if constexpr (HasObsWith<T>::value) {
+      return Guard(error, size, [&] {
+        static_cast<const T*>(instance)->TransformObsWith(reference, obs, out, rows, obs_dim);
+      });
+    } else {
+      return SYMX_ERROR;  // never called: the descriptor's pointer is NULL
+    }
+  }
   static const symx_plugin* Descriptor() {
     static const symx_plugin descriptor = {
         SYMX_PLUGIN_ABI_VERSION, sizeof(symx_plugin), T::kName, T::kDescription, T::kParams,
         Flags<T>::value, Dims<T>::template Obs<T>(nullptr), Dims<T>::template Act<T>(nullptr),
-        &Create, &Destroy, &TransformObs, &TransformAction};
+        &Create, &Destroy, &TransformObs, &TransformAction,
+        HasObsWith<T>::value ? &TransformObsWith : nullptr};
     return &descriptor;
   }
 };

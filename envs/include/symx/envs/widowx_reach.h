@@ -113,6 +113,14 @@ class WidowXReachBatch {
 // Reward of a step that ends at EE-goal distance d.
 inline float ReachReward(double d) { return d >= kRewardThreshold ? static_cast<float>(-d) : 1.0f; }
 
+// The state an observation encodes: joint angles (obs 9-13) and goal (obs
+// 6-8). SetState(env, q, goal) then reproduces the observation if it is one
+// the environment can produce.
+inline void StateFromObservation(const float* obs, double* q, double* goal) {
+  for (int j = 0; j < kNumJoints; ++j) q[j] = obs[kObsJoints + j];
+  for (int k = 0; k < 3; ++k) goal[k] = obs[kObsGoal + k];
+}
+
 // Parses "fixed" / "random_base"; throws std::invalid_argument otherwise.
 StartMode ParseStartMode(const std::string& name);
 const char* StartModeName(StartMode mode);

@@ -5,6 +5,8 @@
 
 #include <string>
 
+#include "symx/runtime/verifier.h"
+
 namespace symx {
 
 struct RunOptions {
@@ -17,6 +19,9 @@ struct RunOptions {
 
 int RunCommand(const std::string& config_path, const RunOptions& options);
 int PluginsCommand(const std::string& config_path);  // empty path: search path only
+// only: a plugin name or composition label ("a+b"); empty = all of them
+int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options);
+// `symx train`: the A2C trainer of models/ (models/include/symx/models/train_command.h)
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
 inline constexpr int kExitInterrupted = 130;

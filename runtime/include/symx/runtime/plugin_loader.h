@@ -70,6 +70,10 @@ class SymmetryTransform {
   // rows x obs_dim -> rows x obs_dim. Throws PluginError if the plugin
   // reports an error or writes NaN/Inf.
   void TransformObs(const float* obs, float* out, int64_t rows) const;
+  // The transform chosen for each reference row, applied to obs (for
+  // state-independent plugins this is TransformObs(obs)).
+  void TransformObsWith(const float* reference, const float* obs, float* out, int64_t rows) const;
+  bool state_dependent() const { return library_->descriptor().transform_obs_with != nullptr; }
   // action chosen for T(obs) -> action for obs (rows x act_dim).
   void TransformAction(const float* obs, const float* action, float* out, int64_t rows) const;
 

@@ -57,8 +57,12 @@ struct RunConfig {
   bool figures = true;     // draw PNG figures after the run (needs python3-matplotlib)
 };
 
+// What the config is read for: `symx run` needs models, policies and an
+// output folder; `symx verify` and `symx plugins` need only the plugins.
+enum class ConfigUse { kRun, kPluginsOnly };
+
 // Reads and checks a run config. Throws ConfigError.
-RunConfig LoadRunConfig(const std::string& path);
+RunConfig LoadRunConfig(const std::string& path, ConfigUse use = ConfigUse::kRun);
 
 // The resolved config (absolute paths, expanded model lists) as YAML.
 std::string ResolvedConfigYaml(const RunConfig& config);

@@ -1,0 +1,93 @@
+#!/usr/bin/env python3
+"""Draws the paper's figures from a symx results folder (its summary.json).
+
+fig2_success.png: histogram of the models' success rates, one panel per policy
+                  (the paper's Fig. 2).
+fig3_reward.png:  distribution of the models' mean episode reward per policy
+                  (the paper's Fig. 3); model sets other than the first are
+                  drawn in another colour (e.g. "Trained Random").
+
+usage: plot_results.py RESULTS_DIR [--quiet]
+"""
+import json
+import os
+import sys
+
+
+def main(argv):
+    if len(argv) < 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    folder = argv[1]
+    quiet = "--quiet" in argv
+    path = os.path.join(folder, "summary.json")
+    try:
+        with open(path) as f:
+            summary = json.load(f)
+    except (OSError, ValueError) as e:
+        print(f"plot_results.py: {path}: {e}", file=sys.stderr)
+        return 1
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    groups = summary["groups"]
+    sets = []
+    for g in groups:
+        if g["model_set"] not in sets:
+            sets.append(g["model_set"])
+    colours = ["tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple"]
+    colour_of = {s: colours[i % len(colours)] for i, s in enumerate(sets)}
+
+    def label(g):
+        return g["policy"] if len(sets) == 1 else f'{g["policy"]}\n({g["model_set"]})'
+
+    # Fig. 2: success-rate histograms
+    n = len(groups)
+    cols = min(n, 4)
+    rows = (n + cols - 1) // cols
+    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 3.0 * rows), squeeze=False, sharey=True)
+    bins = [i * 10 for i in range(11)]
+    for ax, g in zip(axes.flat, groups):
+        ax.hist(g["model_success_percent"], bins=bins, color=colour_of[g["model_set"]], edgecolor="black")
+        ax.set_title(f'{label(g)}: {g["success_mean_percent"]:.1f} ± {g["success_std_percent"]:.1f} %',
+                     fontsize=9)
+        ax.set_xlabel("success rate (%)")
+        ax.set_xlim(0, 100)
+    for ax in axes.flat[n:]:
+        ax.axis("off")
+    for r in range(rows):
+        axes[r][0].set_ylabel("models")
+    fig.suptitle(f'Success within 50 mm, {summary["episodes_per_model"]} episodes per model')
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "fig2_success.png"), dpi=110)
+    plt.close(fig)
+
+    # Fig. 3: distribution of mean reward per model
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * n), 4.0))
+    data = [g["model_mean_return"] for g in groups]
+    parts = ax.violinplot(data, showmedians=True)
+    for body, g in zip(parts["bodies"], groups):
+        body.set_facecolor(colour_of[g["model_set"]])
+        body.set_alpha(0.5)
+    for i, g in enumerate(groups, start=1):
+        ys = g["model_mean_return"]
+        xs = [i + (j % 7 - 3) * 0.02 for j in range(len(ys))]
+        ax.scatter(xs, ys, s=6, color=colour_of[g["model_set"]])
+    ax.set_xticks(range(1, n + 1))
+    ax.set_xticklabels([label(g) for g in groups], fontsize=8)
+    ax.set_ylabel("mean episode reward per model")
+    handles = [plt.Line2D([], [], color=colour_of[s], marker="o", linestyle="", label=s) for s in sets]
+    ax.legend(handles=handles, title="model set", fontsize=8)
+    ax.set_title("Mean reward per model")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "fig3_reward.png"), dpi=110)
+    plt.close(fig)
+    if not quiet:
+        print(f"wrote {folder}/fig2_success.png and {folder}/fig3_reward.png")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
