@@ -20,7 +20,8 @@ include(GNUInstallDirs)
 # plugins at <exe>/../lib/symx/plugins in both
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib)
-set(SYMX_PLUGIN_DIR_NAME ${CMAKE_INSTALL_LIBDIR}/symx/plugins)
+# fixed (not CMAKE_INSTALL_LIBDIR): the runtime looks at <exe>/../lib/symx/plugins
+set(SYMX_PLUGIN_DIR_NAME lib/symx/plugins)
 
 find_package(mujoco REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
@@ -51,3 +52,18 @@ if(SYMX_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
 
+
+# install: the symx binary, the shipped plugins, and the plugin SDK as a CMake
+# package, so a plugin outside this repository builds with find_package(symx)
+include(CMakePackageConfigHelpers)
+install(FILES runtime/include/symx/plugin_abi.h runtime/include/symx/plugin_sdk.h
+  DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/symx)
+install(TARGETS symx_plugin_sdk EXPORT symxTargets)
+set(SYMX_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/symx)
+install(EXPORT symxTargets NAMESPACE symx:: DESTINATION ${SYMX_CMAKE_DIR})
+configure_package_config_file(cmake/symxConfig.cmake.in ${CMAKE_BINARY_DIR}/symxConfig.cmake
+  INSTALL_DESTINATION ${SYMX_CMAKE_DIR} PATH_VARS SYMX_PLUGIN_DIR_NAME)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/symxConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/symxConfig.cmake ${CMAKE_BINARY_DIR}/symxConfigVersion.cmake
+  cmake/SymxPlugin.cmake DESTINATION ${SYMX_CMAKE_DIR})

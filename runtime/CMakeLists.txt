@@ -14,6 +14,7 @@ target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})
 # the plugin SDK: header-only, the one part of symx for outsiders
 add_library(symx_plugin_sdk INTERFACE)
 add_library(symx::plugin_sdk ALIAS symx_plugin_sdk)
+set_target_properties(symx_plugin_sdk PROPERTIES EXPORT_NAME plugin_sdk)
 target_include_directories(symx_plugin_sdk INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

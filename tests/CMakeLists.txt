@@ -48,3 +48,9 @@ endforeach()
 symx_add_test(run_command_test SOURCES run_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(run_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(run_command_test symx_test_plugins symx)
+
+# the plugin SDK from outside: install, build examples/wrist_roll with
+# find_package(symx), load it through YAML, verify and run it
+add_test(NAME sdk_out_of_tree
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk_out_of_tree_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(sdk_out_of_tree PROPERTIES TIMEOUT 600)
