@@ -44,7 +44,7 @@ target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_mod
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
 
 add_executable(symx src/main.cc)
-target_link_libraries(symx PRIVATE symx_runtime CLI11::CLI11)
+target_link_libraries(symx PRIVATE symx_runtime symx_train CLI11::CLI11)
 target_compile_definitions(symx PRIVATE SYMX_VERSION="${PROJECT_VERSION}")
 target_compile_options(symx PRIVATE ${SYMX_WARNINGS})
 install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,7 +2,9 @@
 #include <CLI/CLI.hpp>
 #include <cstdio>
 
+#include "symx/models/train_command.h"
 #include "symx/runtime/commands.h"
+#include "symx/runtime/model.h"
 
 #ifndef SYMX_VERSION
 #define SYMX_VERSION "unknown"
@@ -40,6 +42,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
 
+  std::string train_config;
+  bool train_no_progress = false;
+  auto* train = app.add_subcommand("train", "train A2C models and export them as TorchScript");
+  train->add_option("config", train_config, "training config (YAML)")->required();
+  train->add_flag("--no-progress", train_no_progress, "no progress display");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -49,6 +57,10 @@ int main(int argc, char** argv) {
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);
   if (*plugins) return symx::PluginsCommand(plugins_config);
+  if (*train) {
+    symx::UseSingleThreadedTorch();
+    return symx::RunTrainCommand(train_config, !train_no_progress);
+  }
   if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
   return 1;
 }
