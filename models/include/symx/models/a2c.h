@@ -1,0 +1,109 @@
+// A2C for the WidowX reach task, with Stable-Baselines3's A2C semantics
+// (see docs/models.md), trained as a batched ensemble: M models, each with
+// its own weights, RMSprop state, environments, VecNormalize statistics and
+// random streams, stepped in lockstep so that every network operation is one
+// LibTorch call for all M models. A seed trained inside an ensemble gives the
+// same model (to float tolerance) as the same seed trained alone.
+//
+// LibTorch stays behind this header (pimpl). An A2CEnsemble is not
+// thread-safe; to use several cores, train one ensemble per thread.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "symx/envs/widowx_reach.h"
+
+namespace symx {
+
+// Stable-Baselines3 A2C defaults (rl_reach's A2C settings), VecNormalize on.
+struct A2CHyperParams {
+  int n_envs = 8;
+  int n_steps = 5;
+  double learning_rate = 7e-4;  // constant
+  double gamma = 0.99;
+  double gae_lambda = 1.0;
+  double vf_coef = 0.5;
+  double ent_coef = 0.0;
+  double max_grad_norm = 0.5;
+  double rms_alpha = 0.99;
+  double rms_eps = 1e-5;
+  int hidden = 64;  // two tanh layers of this width, actor and critic apart
+  double log_std_init = 0.0;
+  bool normalize_obs = true;
+  bool normalize_reward = true;
+  double clip_obs = 10.0;
+  double clip_reward = 10.0;
+  double norm_epsilon = 1e-8;
+};
+
+// One finished training episode.
+struct EpisodeRecord {
+  float raw_return = 0.0f;    // sum of the environment's (unnormalised) rewards
+  float min_distance = 0.0f;  // closest EE-goal distance over its steps (m)
+};
+
+class A2CEnsemble {
+ public:
+  // One model per seed. The seed drives the initial weights, the action
+  // noise and the training episodes (Reset(env, seed, episode)).
+  A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
+              const WidowXReachOptions& env_options);
+  ~A2CEnsemble();
+  A2CEnsemble(const A2CEnsemble&) = delete;
+  A2CEnsemble& operator=(const A2CEnsemble&) = delete;
+
+  // Runs `updates` A2C updates; each is n_envs * n_steps environment steps per
+  // model. `progress`, if set, is called after every update with the number of
+  // updates done so far in this call.
+  void Train(int64_t updates, const std::function<void(int64_t)>& progress = {});
+
+  int num_models() const;
+  uint64_t seed(int model) const;
+  const A2CHyperParams& hyperparams() const;
+  const WidowXReachOptions& env_options() const;
+  int64_t steps_per_model() const;  // environment steps done so far, per model
+  int64_t updates() const;
+  int num_parameters() const;  // per model
+
+  // Finished training episodes of a model, in order.
+  const std::vector<EpisodeRecord>& episodes(int model) const;
+
+  // The in-memory networks on raw observations (rows x kObsDim), normalised
+  // with the model's current statistics: V(o) (rows) and the policy mean
+  // (rows x kActDim, unclipped).
+  std::vector<float> Value(int model, const float* raw_obs, int rows) const;
+  std::vector<float> ActMean(int model, const float* raw_obs, int rows) const;
+  // The same networks on observations that are already normalised.
+  std::vector<float> ValueNormalized(int model, const float* obs, int rows) const;
+  std::vector<float> ActMeanNormalized(int model, const float* obs, int rows) const;
+  // Normalises raw observations with the model's current statistics.
+  std::vector<float> NormalizeObs(int model, const float* raw_obs, int rows) const;
+
+  // All of a model's trainable numbers, flat (actor then critic, log_std
+  // included), and its observation statistics (mean then var, kObsDim each).
+  std::vector<float> Parameters(int model) const;
+  std::vector<double> ObsStatistics(int model) const;
+
+  // Deterministic evaluation (policy mean, clipped to the action bounds),
+  // frozen statistics, on `episodes` fresh episodes per model (episode indices
+  // from kEvalEpisodeBase on, never used in training). Returns, per model, the
+  // fraction of episodes whose EE came within `radius` of the goal after some
+  // step, and (if mean_return is set) the mean raw return.
+  std::vector<double> Evaluate(int episodes, double radius = kSuccessRadius,
+                               std::vector<double>* mean_return = nullptr) const;
+  static constexpr uint64_t kEvalEpisodeBase = 1ULL << 40;
+
+  // Writes model `model` as a TorchScript file (contract 1: value(obs) -> [B],
+  // act(obs) -> [B, 6] on raw observations; normalisation inside). Atomic.
+  void Export(int model, const std::string& path) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace symx

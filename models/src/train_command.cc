@@ -1,0 +1,442 @@
+// `symx train CONFIG.yaml`: config parsing, the work split over threads, and
+// the files each model leaves behind (.pt, .json sidecar, .csv log).
+#include "symx/models/train_command.h"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+#include <mutex>
+#include <optional>
+#include <stdexcept>
+#include <thread>
+#include <vector>
+
+#include "symx/models/a2c.h"
+#include "symx/models/trainer_version.h"
+#include "symx/runtime/atomic_file.h"
+#include "symx/runtime/yaml_reader.h"
+
+namespace fs = std::filesystem;
+
+namespace symx {
+namespace {
+
+struct TrainConfig {
+  std::string file;
+  StartMode start = StartMode::kFixed;
+  double base_low = -3.141592653589793, base_high = 3.141592653589793;
+  std::vector<uint64_t> seeds;
+  int64_t steps = 3000000;
+  int ensemble = 50;
+  int threads = 2;
+  std::string output;  // resolved
+  bool log = true;
+  int eval_episodes = 100;
+  bool overwrite = false;
+  A2CHyperParams hp;
+};
+
+const std::vector<std::string> kRootKeys = {"task",   "start",   "base_range", "seeds",
+                                            "steps",  "ensemble", "threads",   "output",
+                                            "log",    "eval_episodes", "overwrite",
+                                            "hyperparameters"};
+const std::vector<std::string> kHyperKeys = {
+    "n_envs",        "n_steps",   "learning_rate", "gamma",         "gae_lambda",
+    "vf_coef",       "ent_coef",  "max_grad_norm", "rms_alpha",     "rms_eps",
+    "hidden",        "log_std_init", "normalize_obs", "normalize_reward", "clip_obs",
+    "clip_reward",   "norm_epsilon"};
+
+template <typename T>
+T GetChecked(const YamlMap& map, const std::string& key, T fallback, T low, T high,
+             const char* what) {
+  auto v = map.Find(key);
+  if (!v) return fallback;
+  const T x = v->As<T>();
+  if (!(x >= low && x <= high)) v->Fail(fmt::format("expected {}, got {}", what, x));
+  return x;
+}
+
+TrainConfig ParseConfig(const std::string& path) {
+  TrainConfig c;
+  c.file = path;
+  const YamlDocument doc = YamlDocument::Load(path);
+  const YamlValue root = doc.root();
+  if (!root.IsMap()) root.Fail("expected a map of training settings");
+  const YamlMap map(root, kRootKeys);
+
+  const YamlValue task = map.Child("task");
+  if (task.As<std::string>() != "widowx_reach") {
+    task.Fail("expected 'widowx_reach' (the only task), got '" + task.As<std::string>() + "'");
+  }
+  const YamlValue start = map.Child("start");
+  try {
+    c.start = ParseStartMode(start.As<std::string>());
+  } catch (const std::invalid_argument&) {
+    start.Fail("expected 'fixed' or 'random_base', got '" + start.As<std::string>() + "'");
+  }
+  if (auto range = map.Find("base_range")) {
+    const std::vector<double> r = range->AsList<double>();
+    if (r.size() != 2 || !(r[0] < r[1])) {
+      range->Fail("expected [low, high] with low < high (radians)");
+    }
+    c.base_low = r[0];
+    c.base_high = r[1];
+  }
+
+  const YamlValue seeds = map.Child("seeds");
+  if (seeds.IsMap()) {
+    const YamlMap s(seeds, {"first", "count"});
+    const uint64_t first = s.Get<uint64_t>("first", 0);
+    const int64_t count = s.Get<int64_t>("count");
+    if (count < 1 || count > 100000) s.Child("count").Fail("expected a count from 1 to 100000");
+    for (int64_t i = 0; i < count; ++i) c.seeds.push_back(first + static_cast<uint64_t>(i));
+  } else {
+    c.seeds = seeds.AsList<uint64_t>();
+    if (c.seeds.empty()) seeds.Fail("expected {first, count} or a non-empty list of seeds");
+    std::vector<uint64_t> sorted = c.seeds;
+    std::sort(sorted.begin(), sorted.end());
+    if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+      seeds.Fail("expected distinct seeds (a seed is listed twice)");
+    }
+  }
+
+  c.steps = GetChecked<int64_t>(map, "steps", 3000000, 1, int64_t{1} << 40,
+                                "a positive number of environment steps per model");
+  c.ensemble = GetChecked<int>(map, "ensemble", 50, 1, 10000, "a positive ensemble size");
+  c.threads = GetChecked<int>(map, "threads", 2, 1, 256, "a thread count from 1 to 256");
+  c.log = map.Get<bool>("log", true);
+  c.overwrite = map.Get<bool>("overwrite", false);
+  c.eval_episodes = GetChecked<int>(map, "eval_episodes", 100, 0, 100000,
+                                    "a number of evaluation episodes >= 0");
+
+  const YamlValue output = map.Child("output");
+  fs::path out = output.As<std::string>();
+  if (out.empty()) output.Fail("expected a folder path");
+  if (out.is_relative()) out = fs::path(path).parent_path() / out;
+  c.output = out.lexically_normal().string();
+  std::error_code ec;
+  if (fs::exists(c.output, ec) && !fs::is_directory(c.output, ec)) {
+    output.Fail("expected a folder, but '" + c.output + "' is a file");
+  }
+
+  if (auto hv = map.Find("hyperparameters")) {
+    const YamlMap h(*hv, kHyperKeys);
+    A2CHyperParams& p = c.hp;
+    p.n_envs = GetChecked<int>(h, "n_envs", p.n_envs, 1, 4096, "an env count from 1 to 4096");
+    p.n_steps = GetChecked<int>(h, "n_steps", p.n_steps, 1, 4096, "a rollout length from 1 to 4096");
+    p.learning_rate = GetChecked<double>(h, "learning_rate", p.learning_rate, 1e-12, 1.0,
+                                         "a learning rate in (0, 1]");
+    p.gamma = GetChecked<double>(h, "gamma", p.gamma, 0.0, 1.0, "a discount in [0, 1]");
+    p.gae_lambda = GetChecked<double>(h, "gae_lambda", p.gae_lambda, 0.0, 1.0, "a value in [0, 1]");
+    p.vf_coef = GetChecked<double>(h, "vf_coef", p.vf_coef, 0.0, 1e6, "a coefficient >= 0");
+    p.ent_coef = GetChecked<double>(h, "ent_coef", p.ent_coef, -1e6, 1e6, "a finite coefficient");
+    p.max_grad_norm = GetChecked<double>(h, "max_grad_norm", p.max_grad_norm, 0.0, 1e12,
+                                         "a norm >= 0 (0: no clipping)");
+    p.rms_alpha = GetChecked<double>(h, "rms_alpha", p.rms_alpha, 0.0, 1.0, "a value in [0, 1]");
+    p.rms_eps = GetChecked<double>(h, "rms_eps", p.rms_eps, 1e-20, 1.0, "a value in (0, 1]");
+    p.hidden = GetChecked<int>(h, "hidden", p.hidden, 1, 4096, "a layer width from 1 to 4096");
+    p.log_std_init = GetChecked<double>(h, "log_std_init", p.log_std_init, -20.0, 20.0,
+                                        "a value in [-20, 20]");
+    p.normalize_obs = h.Get<bool>("normalize_obs", p.normalize_obs);
+    p.normalize_reward = h.Get<bool>("normalize_reward", p.normalize_reward);
+    p.clip_obs = GetChecked<double>(h, "clip_obs", p.clip_obs, 1e-6, 1e12, "a positive clip");
+    p.clip_reward = GetChecked<double>(h, "clip_reward", p.clip_reward, 1e-6, 1e12, "a positive clip");
+    p.norm_epsilon = GetChecked<double>(h, "norm_epsilon", p.norm_epsilon, 0.0, 1.0,
+                                        "a value in [0, 1]");
+  }
+  return c;
+}
+
+std::string ModelStem(uint64_t seed) { return fmt::format("a2c_seed{:03d}", seed); }
+
+std::string HyperJson(const A2CHyperParams& p) {
+  return fmt::format(
+      "{{\"algorithm\": \"A2C\", \"n_envs\": {}, \"n_steps\": {}, \"learning_rate\": {}, "
+      "\"lr_schedule\": \"constant\", \"gamma\": {}, \"gae_lambda\": {}, \"vf_coef\": {}, "
+      "\"ent_coef\": {}, \"max_grad_norm\": {}, \"optimizer\": \"RMSprop\", \"rms_alpha\": {}, "
+      "\"rms_eps\": {}, \"normalize_advantage\": false, \"net_arch\": {{\"pi\": [{}, {}], "
+      "\"vf\": [{}, {}]}}, \"activation\": \"tanh\", \"ortho_init\": true, \"log_std_init\": {}, "
+      "\"normalize_obs\": {}, \"normalize_reward\": {}, \"clip_obs\": {}, \"clip_reward\": {}, "
+      "\"norm_epsilon\": {}, \"action_clip\": [{}, {}]}}",
+      p.n_envs, p.n_steps, p.learning_rate, p.gamma, p.gae_lambda, p.vf_coef, p.ent_coef,
+      p.max_grad_norm, p.rms_alpha, p.rms_eps, p.hidden, p.hidden, p.hidden, p.hidden,
+      p.log_std_init, p.normalize_obs, p.normalize_reward, p.clip_obs, p.clip_reward,
+      p.norm_epsilon, kActionLow, kActionHigh);
+}
+
+// What must match for an existing model to count as done (resume): a hash of
+// the settings that change what a seed trains into.
+std::string RunKey(const TrainConfig& c, int64_t steps) {
+  const std::string key = fmt::format(
+      "{}|{}|{}|{}|{}|{}", kTrainerVersion, StartModeName(c.start),
+      c.start == StartMode::kRandomBase ? fmt::format("{},{}", c.base_low, c.base_high)
+                                        : std::string("-"),
+      steps, c.eval_episodes, HyperJson(c.hp));
+  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a
+  for (unsigned char ch : key) {
+    h ^= ch;
+    h *= 0x100000001b3ULL;
+  }
+  return fmt::format("{:016x}", h);
+}
+
+std::string JsonEscape(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (ch == '"' || ch == '\\') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+double WindowSuccess(const std::vector<EpisodeRecord>& eps, size_t end, size_t window) {
+  const size_t begin = end > window ? end - window : 0;
+  if (end == begin) return 0.0;
+  size_t hits = 0;
+  for (size_t i = begin; i < end; ++i) hits += eps[i].min_distance <= kSuccessRadius ? 1 : 0;
+  return static_cast<double>(hits) / static_cast<double>(end - begin);
+}
+
+double WindowReturn(const std::vector<EpisodeRecord>& eps, size_t end, size_t window) {
+  const size_t begin = end > window ? end - window : 0;
+  if (end == begin) return 0.0;
+  double total = 0.0;
+  for (size_t i = begin; i < end; ++i) total += eps[i].raw_return;
+  return total / static_cast<double>(end - begin);
+}
+
+constexpr size_t kLogWindow = 100;   // episodes averaged per log row
+constexpr size_t kLogEvery = 1000;   // episodes between log rows
+
+std::string TrainingLogCsv(const std::vector<EpisodeRecord>& eps, int steps_per_episode) {
+  std::string csv = "episodes,steps,mean_return_last100,success_50mm_last100\n";
+  for (size_t end = kLogEvery; end <= eps.size(); end += kLogEvery) {
+    csv += fmt::format("{},{},{:.4f},{:.3f}\n", end, end * steps_per_episode,
+                       WindowReturn(eps, end, kLogWindow), WindowSuccess(eps, end, kLogWindow));
+  }
+  if (eps.size() % kLogEvery != 0) {
+    const size_t end = eps.size();
+    csv += fmt::format("{},{},{:.4f},{:.3f}\n", end, end * steps_per_episode,
+                       WindowReturn(eps, end, kLogWindow), WindowSuccess(eps, end, kLogWindow));
+  }
+  return csv;
+}
+
+struct Chunk {
+  std::vector<uint64_t> seeds;
+};
+
+class Stop : public std::exception {};
+
+// An exception's text on one line (LibTorch's messages span several).
+std::string OneLine(const std::string& text) {
+  std::string out;
+  for (char ch : text) {
+    if (ch == '\n' || ch == '\r' || ch == '\t') ch = ' ';
+    if (ch == ' ' && (out.empty() || out.back() == ' ')) continue;
+    out += ch;
+    if (out.size() > 400) break;
+  }
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+}  // namespace
+
+int RunTrainCommand(const std::string& config_path, bool show_progress) {
+  TrainConfig c;
+  try {
+    c = ParseConfig(config_path);
+  } catch (const std::exception& e) {
+    std::string what = e.what();
+    std::cerr << "error: " << what.substr(0, what.find('\n')) << "\n";
+    return 2;
+  }
+  std::error_code ec;
+  fs::create_directories(c.output, ec);
+  if (ec || !fs::is_directory(c.output)) {
+    std::cerr << "error: " << c.file << ": output: cannot create folder '" << c.output
+              << "': " << ec.message() << "\n";
+    return 2;
+  }
+
+  const int64_t per_update = static_cast<int64_t>(c.hp.n_envs) * c.hp.n_steps;
+  const int64_t updates = (c.steps + per_update - 1) / per_update;
+  const int64_t steps = updates * per_update;
+  const std::string run_key = RunKey(c, steps);
+
+  // seeds already trained with these settings are kept (resume)
+  std::vector<uint64_t> todo;
+  int skipped = 0;
+  for (uint64_t seed : c.seeds) {
+    const fs::path json = fs::path(c.output) / (ModelStem(seed) + ".json");
+    const fs::path pt = fs::path(c.output) / (ModelStem(seed) + ".pt");
+    bool done = false;
+    if (!c.overwrite && fs::is_regular_file(json, ec) && fs::is_regular_file(pt, ec)) {
+      try {
+        done = ReadFile(json.string()).find("\"run_key\": \"" + JsonEscape(run_key) + "\"") !=
+               std::string::npos;
+      } catch (const std::exception&) {
+        done = false;
+      }
+    }
+    if (done) {
+      ++skipped;
+    } else {
+      todo.push_back(seed);
+    }
+  }
+  if (skipped > 0) {
+    std::cout << "train: " << skipped << " of " << c.seeds.size()
+              << " models already trained with these settings in " << c.output << ", kept\n";
+  }
+
+  std::vector<Chunk> chunks;
+  const int threads = std::max(1, std::min<int>(c.threads, static_cast<int>(todo.size())));
+  // balance: as many chunks as needed, spread evenly over the threads
+  const size_t n_chunks =
+      todo.empty() ? 0 : std::max<size_t>((todo.size() + c.ensemble - 1) / c.ensemble, threads);
+  for (size_t i = 0; i < n_chunks; ++i) {
+    Chunk ch;
+    for (size_t k = i; k < todo.size(); k += n_chunks) ch.seeds.push_back(todo[k]);
+    if (!ch.seeds.empty()) chunks.push_back(std::move(ch));
+  }
+
+  WidowXReachOptions env_options;
+  env_options.start = c.start;
+  env_options.base_low = c.base_low;
+  env_options.base_high = c.base_high;
+
+  std::atomic<int64_t> model_updates_done{0};
+  const int64_t model_updates_total = updates * static_cast<int64_t>(todo.size());
+  std::atomic<bool> failed{false};
+  std::mutex mutex;
+  std::string first_error;
+  size_t next_chunk = 0;
+  std::vector<std::string> summary;
+  const auto t0 = std::chrono::steady_clock::now();
+
+  auto worker = [&]() {
+    try {
+      for (;;) {
+        Chunk chunk;
+        {
+          std::lock_guard<std::mutex> lock(mutex);
+          if (next_chunk >= chunks.size() || failed) return;
+          chunk = chunks[next_chunk++];
+        }
+        const auto start = std::chrono::steady_clock::now();
+        A2CEnsemble ens(chunk.seeds, c.hp, env_options);
+        const int64_t m = ens.num_models();
+        int64_t reported = 0;
+        ens.Train(updates, [&](int64_t done) {
+          if (done - reported >= 50 || done == updates) {
+            model_updates_done += (done - reported) * m;
+            reported = done;
+            if (failed) throw Stop();
+          }
+        });
+        const double wall =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        std::vector<double> eval_return;
+        const std::vector<double> eval = ens.Evaluate(c.eval_episodes, kSuccessRadius, &eval_return);
+        for (int i = 0; i < ens.num_models(); ++i) {
+          const uint64_t seed = ens.seed(i);
+          const fs::path base = fs::path(c.output) / ModelStem(seed);
+          const auto& eps = ens.episodes(i);
+          const double train_success = WindowSuccess(eps, eps.size(), kLogWindow);
+          const double train_return = WindowReturn(eps, eps.size(), kLogWindow);
+          if (c.log) {
+            WriteFileAtomically(base.string() + ".csv", TrainingLogCsv(eps, kEpisodeSteps));
+          }
+          ens.Export(i, base.string() + ".pt");
+          const std::string json = fmt::format(
+              "{{\n  \"format\": \"symx-actor-critic\",\n  \"file\": \"{}.pt\",\n  \"obs_dim\": {},\n"
+              "  \"act_dim\": {},\n  \"seed\": {},\n  \"task\": \"widowx_reach\",\n  \"start\": \"{}\",\n"
+              "  \"base_range\": [{}, {}],\n  \"steps\": {},\n  \"episodes\": {},\n"
+              "  \"train_success_50mm_last100\": {:.4f},\n  \"train_mean_return_last100\": {:.4f},\n"
+              "  \"eval_episodes\": {},\n  \"eval_success_50mm\": {:.4f},\n  \"eval_mean_return\": {:.4f},\n"
+              "  \"eval_policy\": \"deterministic (policy mean, clipped to [-2, 2]); episodes from index {} of the seed's stream\",\n"
+              "  \"hyperparameters\": {},\n  \"trainer\": \"{}\",\n  \"trainer_version\": \"{}\",\n"
+              "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"config\": \"{}\",\n"
+              "  \"run_key\": \"{}\"\n}}\n",
+              ModelStem(seed), kObsDim, kActDim, seed, StartModeName(c.start), c.base_low,
+              c.base_high, ens.steps_per_model(), eps.size(), train_success, train_return,
+              c.eval_episodes, eval[i], eval_return[i], A2CEnsemble::kEvalEpisodeBase,
+              HyperJson(c.hp), "symx_train (LibTorch A2C, batched ensemble)", kTrainerVersion,
+              ens.num_models(), wall, JsonEscape(fs::absolute(c.file).lexically_normal().string()),
+              JsonEscape(run_key));
+          WriteFileAtomically(base.string() + ".json", json);
+          std::lock_guard<std::mutex> lock(mutex);
+          summary.push_back(fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt",
+                                        seed, 100.0 * eval[i], 100.0 * train_success, base.string()));
+        }
+      }
+    } catch (const Stop&) {
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(mutex);
+      if (!failed) {
+        first_error = OneLine(e.what());
+        failed = true;
+      }
+    }
+  };
+
+  std::vector<std::thread> pool;
+  for (int i = 0; i < threads && !chunks.empty(); ++i) pool.emplace_back(worker);
+  const bool display = show_progress && ::isatty(STDERR_FILENO);
+  if (display && !pool.empty()) {
+    std::mutex wait_mutex;
+    std::condition_variable cv;
+    std::atomic<int> running{static_cast<int>(pool.size())};
+    // poll until every worker has finished
+    std::vector<std::thread> joiners;
+    for (auto& t : pool) {
+      joiners.emplace_back([&t, &running, &cv] {
+        t.join();
+        --running;
+        cv.notify_all();
+      });
+    }
+    while (running > 0) {
+      std::unique_lock<std::mutex> lock(wait_mutex);
+      cv.wait_for(lock, std::chrono::seconds(1));
+      const double elapsed =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double frac = model_updates_total > 0
+                              ? static_cast<double>(model_updates_done) / model_updates_total
+                              : 1.0;
+      const double eta = frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
+      std::fprintf(stderr, "\rtrain: %zu models, %.1fM / %.1fM env steps (%.0f%%), %.0f s, eta %.0f s   ",
+                   todo.size(), model_updates_done * per_update / 1e6,
+                   model_updates_total * per_update / 1e6, 100.0 * frac, elapsed, eta);
+      std::fflush(stderr);
+    }
+    for (auto& j : joiners) j.join();
+    std::fprintf(stderr, "\n");
+  } else {
+    for (auto& t : pool) t.join();
+  }
+
+  if (failed) {
+    std::cerr << "error: " << c.file << ": training failed: " << first_error << "\n";
+    return 1;
+  }
+  std::sort(summary.begin(), summary.end());
+  for (const auto& line : summary) std::cout << line << "\n";
+  const double total =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads) -> {}\n",
+                           todo.size(), steps, total, threads, c.output);
+  return 0;
+}
+
+}  // namespace symx
