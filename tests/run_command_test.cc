@@ -98,6 +98,19 @@ TEST_F(RunCommandTest, WritesTheResultsFolder) {
   EXPECT_THAT(episodes, HasSubstr("test,"));
 }
 
+TEST_F(RunCommandTest, DrawsTheFiguresWithMatplotlib) {
+  std::string config = ReadFile(Config());
+  config.replace(config.find("figures: false"), 14, "figures: true");
+  testing::WriteText(dir_ + "/run.yaml", config);
+  const Result r = Symx("run " + dir_ + "/run.yaml");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("figures: fig2_success.png, fig3_reward.png"));
+  for (const char* png : {"/results/fig2_success.png", "/results/fig3_reward.png"}) {
+    const std::string head = ReadFile(dir_ + png).substr(0, 8);
+    EXPECT_EQ(head, "\x89PNG\r\n\x1a\n") << png;
+  }
+}
+
 TEST_F(RunCommandTest, RerunResumesFinishedJobs) {
   ASSERT_EQ(Symx("run " + Config()).status, 0);
   const std::string before = ReadFile(dir_ + "/results/episodes.csv");

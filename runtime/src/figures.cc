@@ -26,12 +26,14 @@ bool DrawFigures(const std::string& results_dir, std::string* message) {
     *message = "plot_results.py not found next to the symx binary (share/symx)";
     return false;
   }
-  std::vector<std::string> args = {"python3", script, results_dir, "--quiet"};
+  // Debian's interpreter, which has python3-matplotlib, ahead of any other python3 on PATH
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::vector<std::string> args = {python, script, results_dir, "--quiet"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   pid_t pid;
-  if (posix_spawnp(&pid, "python3", nullptr, nullptr, argv.data(), environ) != 0) {
+  if (posix_spawnp(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) {
     *message = "cannot start python3";
     return false;
   }

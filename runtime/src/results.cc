@@ -234,8 +234,8 @@ std::string SummaryJson(const RunSummary& s) {
 std::string SummaryTable(const RunSummary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-16s %-22s %6s %18s %16s %9s %12s %12s  %s\n", "models", "policy",
-                "n", "success % (mean+-std)", "return (mean+-std)", ">90%", "reward up", "success >=",
+  std::snprintf(line, sizeof(line), "%-16s %-20s %4s  %-20s  %-18s  %5s  %-9s  %-10s  %s\n", "models",
+                "policy", "n", "success % mean+-std", "return mean+-std", ">90%", "reward up", "success >=",
                 "steps won per candidate");
   out += line;
   for (const auto& g : s.groups) {
@@ -247,7 +247,7 @@ std::string SummaryTable(const RunSummary& s) {
                                ? "-" : std::to_string(g.reward_improved) + "/" + std::to_string(g.models);
     const std::string ge = g.success_at_least < 0 || g.policy == s.baseline
                                ? "-" : std::to_string(g.success_at_least) + "/" + std::to_string(g.models);
-    std::snprintf(line, sizeof(line), "%-16s %-22s %6d %10.2f +- %6.2f %8.2f +- %5.2f %9d %12s %12s  %s\n",
+    std::snprintf(line, sizeof(line), "%-16s %-20s %4d  %8.2f +- %-8.2f  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
                   g.model_set.c_str(), g.policy.c_str(), g.models, g.success_mean, g.success_std,
                   g.return_mean, g.return_std, g.above_90, up.c_str(), ge.c_str(), wins.c_str());
     out += line;
