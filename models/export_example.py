@@ -14,8 +14,12 @@ statistics into the same shapes to ship a real model.
 """
 import sys
 
-import torch
-from torch import nn
+try:
+    import torch
+    from torch import nn
+except ImportError as e:  # the symx test skips on exit status 77
+    print(f"export_example.py: {e}", file=sys.stderr)
+    sys.exit(77)
 
 OBS_DIM = 15
 ACT_DIM = 6

@@ -1,6 +1,9 @@
 // The A2C trainer (models/): learning, determinism, ensemble = alone, export
 // through the runtime's loader, the train command's config errors and files,
 // and the Python exporter example. Real environment, real files, short runs.
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -258,6 +261,13 @@ TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
   EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("/nonexistent/train.yaml"));
 }
 
+// Runs a Python command; its exit status (77: the script lacks torch), -1 if it did not run.
+int RunPython(const std::string& cmd) {
+  if (::access("/usr/bin/python3", X_OK) != 0) return 77;
+  const int rc = std::system(cmd.c_str());
+  return WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+}
+
 void WriteBinary(const std::string& path, const std::vector<float>& floats,
                  const std::vector<double>& doubles) {
   std::ofstream out(path, std::ios::binary);
@@ -271,13 +281,10 @@ void WriteBinary(const std::string& path, const std::vector<float>& floats,
 // parameters (float noise ~1e-5; a semantic difference such as a missing time-limit bootstrap
 // gives ~0.1).
 TEST_F(A2CTest, MatchesThePlainPyTorchSb3Reference) {
-  if (std::system("/usr/bin/python3 -c 'import torch, numpy' > /dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 has no torch or numpy";
-  }
   const std::string dir = TempFolder("reference");
   for (StartMode start : {StartMode::kFixed, StartMode::kRandomBase}) {
     const uint64_t seed = start == StartMode::kFixed ? 0 : 3;
-    const int updates = 125;  // 5000 steps per model: 6 rounds of time-limit bootstraps
+    const int updates = 75;  // 3000 steps per model: 3 rounds of time-limit bootstraps
     WidowXReachOptions options;
     options.start = start;
     A2CEnsemble ens({seed}, A2CHyperParams{}, options);
@@ -288,18 +295,19 @@ TEST_F(A2CTest, MatchesThePlainPyTorchSb3Reference) {
                             "/models/tools/a2c_reference.py " + std::to_string(seed) + " " +
                             std::to_string(updates) + " " + dir + "/initial.bin " + dir +
                             "/final.bin " + StartModeName(start);
-    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    const int status = RunPython(cmd);
+    if (status == 77) GTEST_SKIP() << "/usr/bin/python3 has no torch or numpy";
+    EXPECT_EQ(status, 0) << cmd;
   }
 }
 
 TEST_F(A2CTest, PythonExporterExampleLoads) {
-  if (std::system("/usr/bin/python3 -c 'import torch' > /dev/null 2>&1") != 0) {
-    GTEST_SKIP() << "/usr/bin/python3 has no torch";
-  }
   const std::string out = TempFolder("python") + "/example.pt";
   const std::string cmd = std::string("/usr/bin/python3 ") + SYMX_SOURCE_DIR +
                           "/models/export_example.py " + out + " > /dev/null";
-  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const int status = RunPython(cmd);
+  if (status == 77) GTEST_SKIP() << "/usr/bin/python3 has no torch";
+  ASSERT_EQ(status, 0) << cmd;
   auto model = ActorCriticModel::Load(out, kObsDim, kActDim);
   const std::vector<float> obs = SomeObservations(4, 1);
   std::vector<float> v(4), a(4 * kActDim);

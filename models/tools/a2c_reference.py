@@ -16,8 +16,16 @@ FINAL.bin: the flat parameters after UPDATES updates, then the observation mean 
 Prints the differences; exits 1 if the parameters differ by more than 1e-3 (a semantic
 difference such as a missing bootstrap gives ~0.1; float noise gives ~1e-5).
 """
-import sys, math, numpy as np, torch
-from torch import nn
+import math
+import sys
+
+try:
+    import numpy as np
+    import torch
+    from torch import nn
+except ImportError as e:  # the test skips on 77
+    print(f"a2c_reference.py: {e}", file=sys.stderr)
+    sys.exit(77)
 M64 = (1 << 64) - 1
 class SplitMix64:
     def __init__(s, seed): s.state = seed & M64
