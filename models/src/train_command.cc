@@ -257,13 +257,13 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     c = ParseConfig(config_path);
   } catch (const std::exception& e) {
     std::string what = e.what();
-    std::cerr << "error: " << what.substr(0, what.find('\n')) << "\n";
+    std::cerr << "symx train: " << what.substr(0, what.find('\n')) << "\n";
     return 2;
   }
   std::error_code ec;
   fs::create_directories(c.output, ec);
   if (ec || !fs::is_directory(c.output)) {
-    std::cerr << "error: " << c.file << ": output: cannot create folder '" << c.output
+    std::cerr << "symx train: " << c.file << ": output: cannot create folder '" << c.output
               << "': " << ec.message() << "\n";
     return 2;
   }
@@ -427,7 +427,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   }
 
   if (failed) {
-    std::cerr << "error: " << c.file << ": training failed: " << first_error << "\n";
+    std::cerr << "symx train: " << c.file << ": training failed: " << first_error << "\n";
     return 1;
   }
   std::sort(summary.begin(), summary.end());
