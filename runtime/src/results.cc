@@ -1,5 +1,6 @@
 #include "symx/runtime/results.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -58,6 +59,20 @@ std::vector<std::string> Split(const std::string& s, char sep) {
   std::string item;
   while (std::getline(in, item, sep)) out.push_back(item);
   if (!s.empty() && s.back() == sep) out.emplace_back();
+  return out;
+}
+
+// min, quartiles and max, linear interpolation between order statistics (numpy's default)
+std::vector<double> Quantiles(std::vector<double> v) {
+  if (v.empty()) return {};
+  std::sort(v.begin(), v.end());
+  std::vector<double> out;
+  for (double q : {0.0, 0.25, 0.5, 0.75, 1.0}) {
+    const double pos = q * (v.size() - 1);
+    const std::size_t lo = static_cast<std::size_t>(pos);
+    const std::size_t hi = std::min(lo + 1, v.size() - 1);
+    out.push_back(v[lo] + (pos - lo) * (v[hi] - v[lo]));
+  }
   return out;
 }
 
@@ -180,12 +195,13 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
     g.models = static_cast<int>(g.model_files.size());
     MeanStd(g.model_success, &g.success_mean, &g.success_std);
     MeanStd(g.model_return, &g.return_mean, &g.return_std);
+    g.return_quantiles = Quantiles(g.model_return);
     g.mean_value_gap /= std::max(g.models, 1);
     double steps = 0;
     for (double w : g.win_fraction) steps += w;
     for (double& w : g.win_fraction) w = steps > 0 ? w / steps : 0;
     for (double s : g.model_success) g.above_90 += s > 90.0;
-    if (baseline.empty()) continue;
+    if (baseline.empty() || g.policy == baseline) continue;  // nothing to compare the baseline with
     int improved = 0, at_least = 0, compared = 0;
     for (int m = 0; m < g.models; ++m) {
       auto it = per_model.find({g.model_set, baseline, g.model_files[m]});
@@ -215,6 +231,7 @@ std::string SummaryJson(const RunSummary& s) {
     out += "      \"success_std_percent\": " + JsonNumber(g.success_std) + ",\n";
     out += "      \"return_mean\": " + JsonNumber(g.return_mean) + ",\n";
     out += "      \"return_std\": " + JsonNumber(g.return_std) + ",\n";
+    out += "      \"return_quantiles_min_q1_median_q3_max\": " + JsonArray(g.return_quantiles, JsonNumber) + ",\n";
     out += "      \"models_above_90_percent\": " + std::to_string(g.above_90) + ",\n";
     out += "      \"models_reward_improved_vs_baseline\": " +
            (g.reward_improved < 0 ? std::string("null") : std::to_string(g.reward_improved)) + ",\n";
@@ -250,6 +267,17 @@ std::string SummaryTable(const RunSummary& s) {
     std::snprintf(line, sizeof(line), "%-16s %-20s %4d  %8.2f +- %-8.2f  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
                   g.model_set.c_str(), g.policy.c_str(), g.models, g.success_mean, g.success_std,
                   g.return_mean, g.return_std, g.above_90, up.c_str(), ge.c_str(), wins.c_str());
+    out += line;
+  }
+  // the distribution of the models' mean reward (the paper's Fig. 3)
+  std::snprintf(line, sizeof(line), "\n%-16s %-20s  %s\n", "models", "policy",
+                "mean reward per model: min / 25% / median / 75% / max");
+  out += line;
+  for (const auto& g : s.groups) {
+    const auto& q = g.return_quantiles;
+    if (q.size() != 5) continue;
+    std::snprintf(line, sizeof(line), "%-16s %-20s  %7.2f / %7.2f / %7.2f / %7.2f / %7.2f\n", g.model_set.c_str(),
+                  g.policy.c_str(), q[0], q[1], q[2], q[3], q[4]);
     out += line;
   }
   return out;

@@ -130,7 +130,8 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           job.fingerprint = Fingerprint(config, policy, symmetries, file);
           job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
           if (!options.fresh) {
-            if (auto previous = ReadJobCsv(job.file, job.fingerprint)) {
+            auto previous = ReadJobCsv(job.file, job.fingerprint);
+            if (previous && static_cast<int>(previous->episodes.size()) == config.env.episodes) {
               job.result.episodes = std::move(previous->episodes);
               job.done = true;
             }

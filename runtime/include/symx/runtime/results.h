@@ -31,6 +31,7 @@ struct GroupSummary {
   std::vector<std::string> model_files;
   std::vector<double> model_success;         // % per model
   std::vector<double> model_return;          // mean episode return per model
+  std::vector<double> return_quantiles;      // of model_return: min, 25 %, median, 75 %, max
   int above_90 = 0;                          // models with success > 90 %
   // against the baseline policy on the same models (-1 if no baseline)
   int reward_improved = -1;                  // mean return > baseline's
