@@ -111,6 +111,13 @@ TEST_F(RunCommandTest, DrawsTheFiguresWithMatplotlib) {
   }
 }
 
+TEST_F(RunCommandTest, PolicyOptionRunsASubset) {
+  const Result r = Symx("run --policy base --policy both " + Config());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("4 jobs (2 models, 2 policies"));
+  EXPECT_EQ(Lines(dir_ + "/results/episodes.csv"), 1 + 2 * 2 * 8);
+}
+
 TEST_F(RunCommandTest, RerunResumesFinishedJobs) {
   ASSERT_EQ(Symx("run " + Config()).status, 0);
   const std::string before = ReadFile(dir_ + "/results/episodes.csv");
@@ -187,6 +194,10 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   const Result model = Symx("run " + Config());
   EXPECT_EQ(model.status, 1);
   EXPECT_THAT(model.output, HasSubstr("m2.pt: not a TorchScript file"));
+
+  const Result policy = Symx("run --policy nope " + Config());
+  EXPECT_EQ(policy.status, 1);
+  EXPECT_THAT(policy.output, HasSubstr("--policy nope: no such policy (have: base, reflection, both)"));
 
   EXPECT_NE(Symx("run").status, 0);
   EXPECT_NE(Symx("frobnicate").status, 0);

@@ -23,6 +23,7 @@ int main(int argc, char** argv) {
   run->add_option("-o,--output", run_options.output, "results folder (overrides the config)");
   run->add_option("-j,--threads", run_options.threads, "worker threads (overrides the config)");
   run->add_flag("--fresh", run_options.fresh, "recompute jobs an earlier run finished");
+  run->add_option("--policy", run_options.policies, "run only this policy (repeatable)");
   run->add_flag("--no-progress", no_progress, "no progress line");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
 

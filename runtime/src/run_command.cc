@@ -93,6 +93,20 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     if (!options.output.empty()) config.output = fs::absolute(options.output).lexically_normal().string();
     if (options.threads > 0) config.threads = options.threads;
     if (!options.figures) config.figures = false;
+    if (!options.policies.empty()) {
+      std::vector<PolicyConfig> kept;
+      for (const std::string& name : options.policies) {
+        auto it = std::find_if(config.policies.begin(), config.policies.end(),
+                               [&](const PolicyConfig& p) { return p.name == name; });
+        if (it == config.policies.end()) {
+          std::vector<std::string> names;
+          for (const auto& p : config.policies) names.push_back(p.name);
+          throw ConfigError(config.file + ": --policy " + name + ": no such policy (have: " + JoinNames(names) + ")");
+        }
+        kept.push_back(*it);
+      }
+      config.policies = std::move(kept);
+    }
     UseSingleThreadedTorch();
 
     const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);

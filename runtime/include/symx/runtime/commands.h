@@ -4,6 +4,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "symx/runtime/verifier.h"
 
@@ -15,6 +16,7 @@ struct RunOptions {
   bool fresh = false;   // ignore finished jobs of an earlier run
   bool progress = true; // progress line on stderr when it is a terminal
   bool figures = true;  // false: skip drawing even if the config asks for it
+  std::vector<std::string> policies;  // run only these policies of the config (empty: all)
 };
 
 int RunCommand(const std::string& config_path, const RunOptions& options);
