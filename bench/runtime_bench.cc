@@ -120,8 +120,9 @@ int main(int argc, char** argv) {
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double engine = reporter.rate["BM_Engine/min_time:2.000"];
   const double naive = reporter.rate["BM_NaiveLoop/min_time:2.000"];
+  if (engine > 0) std::printf("\nBM_Engine: %.0f control steps/s\n", engine);
   if (engine > 0 && naive > 0) {
-    std::printf("\nengine %.0f control steps/s, naive loop %.0f control steps/s: %.1fx (one thread)\n",
+    std::printf("engine %.0f control steps/s, naive loop %.0f control steps/s: %.1fx (one thread)\n",
                 engine, naive, engine / naive);
     std::printf("the paper's Experiment 1 (3M control steps) at this rate: %.1f s on one thread\n",
                 3.0e6 / engine);
