@@ -1,5 +1,5 @@
 # runtime: the engine. symx_common has no LibTorch in it (config, files).
-add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc)
+add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc src/text_util.cc src/paths.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp)
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
@@ -8,7 +8,7 @@ set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # TorchScript model loading (the only runtime file that includes LibTorch)
 add_library(symx_model STATIC src/model.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_model PRIVATE ${TORCH_LIBRARIES})
+target_link_libraries(symx_model PRIVATE symx_common ${TORCH_LIBRARIES})
 target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})
 
 # the plugin SDK: header-only, the one part of symx for outsiders
@@ -24,7 +24,7 @@ target_compile_features(symx_plugin_sdk INTERFACE cxx_std_17)
 # plugin loading (Boost.DLL)
 add_library(symx_plugins_host STATIC src/plugin_loader.cc)
 target_include_directories(symx_plugins_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_plugins_host PUBLIC Boost::filesystem ${CMAKE_DL_LIBS})
+target_link_libraries(symx_plugins_host PUBLIC symx_common Boost::filesystem ${CMAKE_DL_LIBS})
 target_compile_options(symx_plugins_host PRIVATE ${SYMX_WARNINGS})
 
 # the engine: config, symmetries, policy, evaluation, results, commands

@@ -132,6 +132,14 @@ TEST_F(RunConfigTest, TwoPluginsUnderOneName) {
               AllOf(HasSubstr("plugins[1].name"), HasSubstr("two plugins are declared under the name 'r'")));
 }
 
+TEST_F(RunConfigTest, ARepeatedKeyIsAnError) {
+  // yaml-cpp keeps one of two equal keys silently; two policies under one name would share job files
+  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\npolicies:\n  p: {candidates: []}\n  p: {candidates: []}\noutput: o\n"),
+              HasSubstr("run.yaml:5: policies: key 'p' appears twice"));
+  EXPECT_THAT(Error("env: {episodes: 3, episodes: 4}\nmodels: {a: models/a.pt}\npolicies: {b: {candidates: []}}\noutput: o\n"),
+              HasSubstr("env: key 'episodes' appears twice"));
+}
+
 TEST_F(RunConfigTest, PolicyOnAnUnknownModelSet) {
   EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\npolicies: {base: {candidates: [], models: [b]}}\noutput: o\n"),
               HasSubstr("policies.base.models[0]: unknown model set 'b'"));

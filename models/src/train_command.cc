@@ -22,6 +22,8 @@
 #include "symx/models/a2c.h"
 #include "symx/models/trainer_version.h"
 #include "symx/runtime/atomic_file.h"
+#include "symx/runtime/paths.h"
+#include "symx/runtime/text_util.h"
 #include "symx/runtime/yaml_reader.h"
 
 namespace fs = std::filesystem;
@@ -120,8 +122,7 @@ TrainConfig ParseConfig(const std::string& path) {
   const YamlValue output = map.Child("output");
   fs::path out = output.As<std::string>();
   if (out.empty()) output.Fail("expected a folder path");
-  if (out.is_relative()) out = fs::path(path).parent_path() / out;
-  c.output = out.lexically_normal().string();
+  c.output = ResolvePath(out.string(), fs::path(path).parent_path().string());
   std::error_code ec;
   if (fs::exists(c.output, ec) && !fs::is_directory(c.output, ec)) {
     output.Fail("expected a folder, but '" + c.output + "' is a file");
@@ -180,21 +181,7 @@ std::string RunKey(const TrainConfig& c, int64_t steps) {
       c.start == StartMode::kRandomBase ? fmt::format("{},{}", c.base_low, c.base_high)
                                         : std::string("-"),
       steps, c.eval_episodes, HyperJson(c.hp));
-  uint64_t h = 0xcbf29ce484222325ULL;  // FNV-1a
-  for (unsigned char ch : key) {
-    h ^= ch;
-    h *= 0x100000001b3ULL;
-  }
-  return fmt::format("{:016x}", h);
-}
-
-std::string JsonEscape(const std::string& s) {
-  std::string out;
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out;
+  return Fnv1aHex(key);
 }
 
 double WindowSuccess(const std::vector<EpisodeRecord>& eps, size_t end, size_t window) {
@@ -236,18 +223,6 @@ struct Chunk {
 
 class Stop : public std::exception {};
 
-// An exception's text on one line (LibTorch's messages span several).
-std::string OneLine(const std::string& text) {
-  std::string out;
-  for (char ch : text) {
-    if (ch == '\n' || ch == '\r' || ch == '\t') ch = ' ';
-    if (ch == ' ' && (out.empty() || out.back() == ' ')) continue;
-    out += ch;
-    if (out.size() > 400) break;
-  }
-  while (!out.empty() && out.back() == ' ') out.pop_back();
-  return out;
-}
 
 }  // namespace
 
@@ -257,15 +232,15 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     c = ParseConfig(config_path);
   } catch (const std::exception& e) {
     std::string what = e.what();
-    std::cerr << "symx train: " << what.substr(0, what.find('\n')) << "\n";
-    return 2;
+    std::cerr << "symx train: " << OneLine(what) << "\n";
+    return 1;
   }
   std::error_code ec;
   fs::create_directories(c.output, ec);
   if (ec || !fs::is_directory(c.output)) {
     std::cerr << "symx train: " << c.file << ": output: cannot create folder '" << c.output
               << "': " << ec.message() << "\n";
-    return 2;
+    return 1;
   }
 
   const int64_t per_update = static_cast<int64_t>(c.hp.n_envs) * c.hp.n_steps;
@@ -282,7 +257,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     bool done = false;
     if (!c.overwrite && fs::is_regular_file(json, ec) && fs::is_regular_file(pt, ec)) {
       try {
-        done = ReadFile(json.string()).find("\"run_key\": \"" + JsonEscape(run_key) + "\"") !=
+        done = ReadFile(json.string()).find("\"run_key\": " + JsonString(run_key)) !=
                std::string::npos;
       } catch (const std::exception&) {
         done = false;
@@ -366,14 +341,14 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
               "  \"eval_episodes\": {},\n  \"eval_success_50mm\": {:.4f},\n  \"eval_mean_return\": {:.4f},\n"
               "  \"eval_policy\": \"deterministic (policy mean, clipped to [-2, 2]); episodes from index {} of the seed's stream\",\n"
               "  \"hyperparameters\": {},\n  \"trainer\": \"{}\",\n  \"trainer_version\": \"{}\",\n"
-              "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"config\": \"{}\",\n"
-              "  \"run_key\": \"{}\"\n}}\n",
+              "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"config\": {},\n"
+              "  \"run_key\": {}\n}}\n",
               ModelStem(seed), kObsDim, kActDim, seed, StartModeName(c.start), c.base_low,
               c.base_high, ens.steps_per_model(), eps.size(), train_success, train_return,
               c.eval_episodes, eval[i], eval_return[i], A2CEnsemble::kEvalEpisodeBase,
               HyperJson(c.hp), "symx_train (LibTorch A2C, batched ensemble)", kTrainerVersion,
-              ens.num_models(), wall, JsonEscape(fs::absolute(c.file).lexically_normal().string()),
-              JsonEscape(run_key));
+              ens.num_models(), wall, JsonString(fs::absolute(c.file).lexically_normal().string()),
+              JsonString(run_key));
           WriteFileAtomically(base.string() + ".json", json);
           std::lock_guard<std::mutex> lock(mutex);
           summary.push_back(fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt",

@@ -7,16 +7,17 @@
 #include <filesystem>
 #include <vector>
 
+#include "symx/runtime/paths.h"
+
 extern char** environ;
 
 namespace symx {
 namespace fs = std::filesystem;
 
 std::string PlotScriptPath() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (ec) return "";
-  const fs::path script = exe.parent_path() / ".." / "share" / "symx" / "plot_results.py";
+  const std::string exe = ExecutableDir();
+  if (exe.empty()) return "";
+  const fs::path script = fs::path(exe) / ".." / "share" / "symx" / "plot_results.py";
   return fs::is_regular_file(script) ? script.lexically_normal().string() : "";
 }
 

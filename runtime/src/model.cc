@@ -1,10 +1,13 @@
 #include "symx/runtime/model.h"
 
+#include "symx/runtime/text_util.h"
+
 #include <ATen/Parallel.h>
 #include <dlfcn.h>
 #include <torch/script.h>
 
 #include <filesystem>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <optional>
@@ -36,14 +39,13 @@ std::string ShapeString(const at::Tensor& t) {
 // Runs one method on a row-major float buffer and checks what comes back.
 at::Tensor Call(const std::string& path, torch::jit::Method& method, const char* name,
                 const float* obs, int64_t rows, int obs_dim, int64_t out_cols) {
-  at::Tensor input = torch::from_blob(const_cast<float*>(obs), {rows, obs_dim}, torch::kFloat32);
+  // a copy: a model that writes into its input must not change the caller's buffer
+  at::Tensor input = torch::from_blob(const_cast<float*>(obs), {rows, obs_dim}, torch::kFloat32).clone();
   c10::IValue result;
   try {
     result = method({input});
   } catch (const std::exception& e) {
-    std::string what = e.what();
-    what = what.substr(0, what.find('\n'));
-    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + what);
+    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + OneLine(e.what()));
   }
   if (!result.isTensor()) Fail(path, std::string(name) + "() must return a Tensor");
   at::Tensor out = result.toTensor();
@@ -55,11 +57,18 @@ at::Tensor Call(const std::string& path, torch::jit::Method& method, const char*
                                                      std::to_string(out_cols) + "]";
     Fail(path, std::string(name) + "() returned shape " + ShapeString(out) + ", expected " + expected);
   }
-  out = out.to(torch::kFloat32).contiguous();
-  if (!torch::isfinite(out).all().item<bool>()) {
-    Fail(path, std::string(name) + "() returned NaN or Inf");
+  return out.to(torch::kFloat32).contiguous();
+}
+
+// Copies a checked output to the caller, failing on NaN/Inf (a plain loop:
+// far cheaper than a tensor reduction on these small outputs).
+void CopyFinite(const std::string& path, const char* name, const at::Tensor& out, float* dst) {
+  const float* src = out.data_ptr<float>();
+  const int64_t n = out.numel();
+  for (int64_t i = 0; i < n; ++i) {
+    if (!std::isfinite(src[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
   }
-  return out;
+  std::memcpy(dst, src, n * sizeof(float));
 }
 
 }  // namespace
@@ -97,8 +106,7 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   try {
     impl->module = torch::jit::load(path);
   } catch (const std::exception& e) {
-    std::string what = e.what();
-    Fail(path, "not a TorchScript file (torch::jit::load: " + what.substr(0, what.find('\n')) + ")");
+    Fail(path, "not a TorchScript file (torch::jit::load: " + OneLine(e.what()) + ")");
   }
   impl->module.eval();
   for (const char* name : {"value", "act"}) {
@@ -121,14 +129,14 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
 
 void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) const {
   c10::InferenceMode guard;
-  at::Tensor out = Call(impl_->path, *impl_->value, "value", obs, rows, impl_->obs_dim, 0);
-  std::memcpy(values, out.data_ptr<float>(), rows * sizeof(float));
+  CopyFinite(impl_->path, "value", Call(impl_->path, *impl_->value, "value", obs, rows, impl_->obs_dim, 0),
+             values);
 }
 
 void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const {
   c10::InferenceMode guard;
-  at::Tensor out = Call(impl_->path, *impl_->act, "act", obs, rows, impl_->obs_dim, impl_->act_dim);
-  std::memcpy(actions, out.data_ptr<float>(), rows * impl_->act_dim * sizeof(float));
+  CopyFinite(impl_->path, "act", Call(impl_->path, *impl_->act, "act", obs, rows, impl_->obs_dim, impl_->act_dim),
+             actions);
 }
 
 const std::string& ActorCriticModel::path() const { return impl_->path; }

@@ -9,18 +9,15 @@
 #include <filesystem>
 #include <sstream>
 
+#include "symx/runtime/paths.h"
+#include "symx/runtime/text_util.h"
+
 namespace symx {
 namespace fs = std::filesystem;
 
 namespace {
 
 constexpr size_t kErrorSize = 512;
-
-std::string ExecutableDir() {
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  return ec ? std::string() : exe.parent_path().string();
-}
 
 bool WritableByOthers(const std::string& path) {
   struct stat st;
@@ -157,10 +154,8 @@ SymmetryTransform::SymmetryTransform(std::string name, std::shared_ptr<PluginLib
     bool known = false;
     for (const auto& p : declared) known = known || p == key;
     if (!known) {
-      std::string list;
-      for (const auto& p : declared) list += (list.empty() ? "" : ", ") + p;
       throw PluginError(who + ": unknown parameter '" + key + "' (accepted: " +
-                        (list.empty() ? "none" : list) + ")");
+                        (declared.empty() ? std::string("none") : JoinNames(declared)) + ")");
     }
   }
   // 7. dimensions

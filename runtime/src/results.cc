@@ -8,6 +8,8 @@
 #include <map>
 #include <sstream>
 
+#include "symx/runtime/text_util.h"
+
 namespace symx {
 namespace {
 
@@ -16,27 +18,6 @@ std::string Fmt(const char* format, double v) {
   std::snprintf(buf, sizeof(buf), format, v);
   return buf;
 }
-
-std::string JsonString(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    switch (c) {
-      case '"': out += "\\\""; break;
-      case '\\': out += "\\\\"; break;
-      case '\n': out += "\\n"; break;
-      case '\t': out += "\\t"; break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          out += Fmt("\\u%04x", static_cast<unsigned char>(c));
-        } else {
-          out += c;
-        }
-    }
-  }
-  return out + "\"";
-}
-
-std::string JsonNumber(double v) { return std::isfinite(v) ? Fmt("%.10g", v) : "null"; }
 
 template <typename T, typename F>
 std::string JsonArray(const std::vector<T>& values, F&& f) {

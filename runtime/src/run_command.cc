@@ -20,6 +20,7 @@
 #include "symx/runtime/results.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
+#include "symx/runtime/text_util.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -38,18 +39,6 @@ struct Job {
   std::string file;
   bool done = false;
 };
-
-// FNV-1a: a stable hash for job fingerprints
-std::string Fnv1a(const std::string& text) {
-  uint64_t h = 1469598103934665603ULL;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ULL;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof(buf), "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
 
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
                         const std::string& model_file) {
@@ -74,7 +63,7 @@ std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, con
   const auto size = fs::file_size(model_file, ec);
   const auto mtime = fs::last_write_time(model_file, ec).time_since_epoch().count();
   text += "|" + model_file + "|" + std::to_string(size) + "|" + std::to_string(mtime);
-  return Fnv1a(text);
+  return Fnv1aHex(text);
 }
 
 void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jobs_done, int jobs,

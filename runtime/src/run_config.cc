@@ -1,21 +1,15 @@
 #include "symx/runtime/run_config.h"
 
-#include <glob.h>
-
 #include <algorithm>
 #include <filesystem>
 #include <set>
+
+#include "symx/runtime/paths.h"
 
 namespace symx {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::string Resolve(const std::string& path, const std::string& dir) {
-  fs::path p(path);
-  if (p.is_relative()) p = fs::path(dir) / p;
-  return p.lexically_normal().string();
-}
 
 // a plugin parameter value: a scalar's text or a list's items joined by spaces
 std::string ParamText(const YamlValue& v) {
@@ -65,7 +59,7 @@ std::vector<ModelSetConfig> ReadModels(const YamlValue& value, const std::string
     for (const std::string& pattern : patterns.AsList<std::string>()) {
       std::vector<std::string> files = ExpandGlob(pattern, dir);
       if (files.empty()) {
-        patterns.Fail("no model file matches '" + pattern + "' (resolved to " + Resolve(pattern, dir) + ")");
+        patterns.Fail("no model file matches '" + pattern + "' (resolved to " + ResolvePath(pattern, dir) + ")");
       }
       set.files.insert(set.files.end(), files.begin(), files.end());
     }
@@ -154,20 +148,6 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
 
 }  // namespace
 
-std::vector<std::string> ExpandGlob(const std::string& pattern, const std::string& dir) {
-  const std::string full = Resolve(pattern, dir);
-  std::vector<std::string> out;
-  glob_t g;
-  if (::glob(full.c_str(), 0, nullptr, &g) == 0) {
-    for (size_t i = 0; i < g.gl_pathc; ++i) {
-      if (fs::is_regular_file(g.gl_pathv[i])) out.emplace_back(g.gl_pathv[i]);
-    }
-  }
-  ::globfree(&g);
-  std::sort(out.begin(), out.end());
-  return out;
-}
-
 RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
   const YamlDocument doc = YamlDocument::Load(path);
   RunConfig c;
@@ -180,7 +160,7 @@ RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
   if (run || top.Has("models")) c.model_sets = ReadModels(top.Child("models"), c.dir);
   if (auto pp = top.Find("plugin_path")) {
     for (const std::string& d : pp->AsList<std::string>()) {
-      const std::string resolved = Resolve(d, c.dir);
+      const std::string resolved = ResolvePath(d, c.dir);
       if (!fs::is_directory(resolved)) pp->Fail("plugin folder '" + d + "' does not exist (resolved to " + resolved + ")");
       c.plugin_path.push_back(resolved);
     }
@@ -202,7 +182,7 @@ RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
     for (const auto& p : c.policies) found = found || p.name == c.baseline;
     if (!found) top.Child("baseline").Fail("no policy named '" + c.baseline + "'");
   }
-  if (run || top.Has("output")) c.output = Resolve(top.Get<std::string>("output"), c.dir);
+  if (run || top.Has("output")) c.output = ResolvePath(top.Get<std::string>("output"), c.dir);
   c.threads = top.Get<int>("threads", 2);
   if (c.threads < 1) top.Child("threads").Fail("expected at least 1 thread");
   c.figures = top.Get<bool>("figures", true);

@@ -2,8 +2,9 @@
 
 #include <cmath>
 #include <cstdint>
-#include <fstream>
-#include <sstream>
+#include <set>
+
+#include "symx/runtime/atomic_file.h"
 
 namespace symx {
 namespace {
@@ -96,6 +97,7 @@ template std::vector<uint64_t> YamlValue::AsList<uint64_t>() const;
 
 std::vector<std::pair<std::string, YamlValue>> YamlValue::Entries() const {
   if (!node_.IsMap()) Fail("expected a map");
+  CheckUniqueKeys();
   std::vector<std::pair<std::string, YamlValue>> out;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
@@ -104,11 +106,21 @@ std::vector<std::pair<std::string, YamlValue>> YamlValue::Entries() const {
   return out;
 }
 
+void YamlValue::CheckUniqueKeys() const {
+  std::set<std::string> seen;
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (!seen.insert(it->first.Scalar()).second) {
+      YamlValue(it->first, file_, path_).Fail("key '" + it->first.Scalar() + "' appears twice");
+    }
+  }
+}
+
 YamlMap::YamlMap(const YamlValue& value, std::vector<std::string> accepted)
     : value_(value), accepted_(std::move(accepted)) {
   if (!value_.IsMap()) {
     value_.Fail("expected a map with keys " + JoinNames(accepted_));
   }
+  value_.CheckUniqueKeys();
   for (auto it = value_.node().begin(); it != value_.node().end(); ++it) {
     const std::string key = it->first.Scalar();
     bool known = false;
@@ -147,20 +159,13 @@ YamlDocument YamlDocument::Parse(const std::string& text, const std::string& nam
 }
 
 YamlDocument YamlDocument::Load(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open file");
-  std::stringstream text;
-  text << in.rdbuf();
-  return Parse(text.str(), path);
-}
-
-std::string JoinNames(const std::vector<std::string>& names, const char* separator) {
-  std::string out;
-  for (std::size_t i = 0; i < names.size(); ++i) {
-    if (i) out += separator;
-    out += names[i];
+  std::string text;
+  try {
+    text = ReadFile(path);
+  } catch (const std::runtime_error&) {
+    throw ConfigError(path + ": cannot open file");
   }
-  return out;
+  return Parse(text, path);
 }
 
 }  // namespace symx

@@ -67,7 +67,4 @@ RunConfig LoadRunConfig(const std::string& path, ConfigUse use = ConfigUse::kRun
 // The resolved config (absolute paths, expanded model lists) as YAML.
 std::string ResolvedConfigYaml(const RunConfig& config);
 
-// Expands a glob (or plain path) relative to `dir`; sorted. Empty if nothing matches.
-std::vector<std::string> ExpandGlob(const std::string& pattern, const std::string& dir);
-
 }  // namespace symx

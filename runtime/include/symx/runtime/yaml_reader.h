@@ -17,6 +17,8 @@
 #include <utility>
 #include <vector>
 
+#include "symx/runtime/text_util.h"
+
 namespace symx {
 
 // "file:line: yaml.path: message"
@@ -51,6 +53,8 @@ class YamlValue {
 
   // Throws ConfigError at this node.
   [[noreturn]] void Fail(const std::string& message) const;
+  // Fails if a map repeats a key (yaml-cpp keeps either silently).
+  void CheckUniqueKeys() const;
   std::string Where() const;  // "file:line: path"
 
  private:
@@ -97,7 +101,5 @@ class YamlDocument {
   YAML::Node root_;
   std::shared_ptr<const std::string> file_;
 };
-
-std::string JoinNames(const std::vector<std::string>& names, const char* separator = ", ");
 
 }  // namespace symx

@@ -1,0 +1,22 @@
+// Small text helpers shared by the runtime and the trainer.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace symx {
+
+// "a, b, c"
+std::string JoinNames(const std::vector<std::string>& names, const char* separator = ", ");
+
+// An exception's text on one line (LibTorch's messages span several).
+std::string OneLine(const std::string& text);
+
+// A stable 64-bit FNV-1a hash as 16 hex digits (fingerprints, run keys).
+std::string Fnv1aHex(const std::string& text);
+
+// JSON: a quoted, escaped string; a number (null if not finite).
+std::string JsonString(const std::string& text);
+std::string JsonNumber(double value);
+
+}  // namespace symx
