@@ -31,7 +31,7 @@ symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${
 add_custom_target(symx_test_plugins DEPENDS
   symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
   symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size
-  symx_plugin_reflection symx_plugin_rotation)
+  symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation)
 
 # definitions every runtime test may use
 set(SYMX_TEST_DEFINITIONS

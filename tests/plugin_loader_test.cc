@@ -104,6 +104,15 @@ TEST(PluginLoader, RefusesFilesAndFoldersWritableByOthers) {
   ::chmod(dir.c_str(), 0777);
   EXPECT_THAT(OpenError("mirror_x", {dir}), HasSubstr("which is writable by others"));
   ::chmod(dir.c_str(), 0700);
+
+  // a symlink in a private folder to a library in a world-writable one is refused too
+  const std::string open_dir = testing::MakeTempDir();
+  fs::copy_file(copy, open_dir + "/libsymx_mirror_x.so");
+  ::chmod(open_dir.c_str(), 0777);
+  const std::string link_dir = testing::MakeTempDir();
+  fs::create_symlink(open_dir + "/libsymx_mirror_x.so", link_dir + "/libsymx_mirror_x.so");
+  EXPECT_THAT(OpenError("mirror_x", {link_dir}), HasSubstr("which is writable by others"));
+  ::chmod(open_dir.c_str(), 0700);
 }
 
 TEST(PluginLoader, RejectsAnUnknownParameterListingTheAccepted) {

@@ -74,6 +74,23 @@ TEST(SymmetryPolicy, AverageModeMeansTheMappedBackActions) {
   EXPECT_THAT(actions, ::testing::ElementsAre(0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));
 }
 
+TEST(SymmetryPolicy, AverageModeClipsEachViewsActionFirst) {
+  const std::string dir = testing::MakeTempDir();
+  std::vector<float> value_w(15, 0.0f), act_w(6 * 15, 0.0f);
+  act_w[0 * 15 + 1] = 100.0f;  // a0 = 100 * obs[1]: far out of range, sign flipped by the mirror
+  testing::SaveLinearModel(dir + "/m.pt", value_w, 0.0f, act_w, {0, 0, 0, 0, 0, 0});
+  auto model = ActorCriticModel::Load(dir + "/m.pt", 15, 6);
+  auto reflect = MakeTransform("reflection", {{"obs_negate", "9"}});  // obs[1] kept: both views give a0 = 30
+  SymmetryPolicy policy({{"reflect", {reflect.get()}}}, ChooseMode::kAverage, 15, 6, -2.0f, 2.0f);
+  std::vector<float> obs(15, 0.0f);
+  obs[1] = 0.3f;
+  std::vector<float> actions(6);
+  StepChoice choice;
+  policy.Act(*model, obs.data(), 1, actions.data(), &choice);
+  // identity: clip(30) = 2; mirrored view: a0 = 30 mapped back to -30, clipped to -2: mean 0
+  EXPECT_FLOAT_EQ(actions[0], 0.0f);
+}
+
 TEST(SymmetryPolicy, CompositionAppliesLeftToRightAndMapsBackRightToLeft) {
   const std::string dir = testing::MakeTempDir();
   // critic: always prefers the transformed view (value = obs[14], which the swap sets to 1)

@@ -198,6 +198,9 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   const Result policy = Symx("run --policy nope " + Config());
   EXPECT_EQ(policy.status, 1);
   EXPECT_THAT(policy.output, HasSubstr("--policy nope: no such policy (have: base, reflection, both)"));
+  const Result twice = Symx("run --policy base --policy base " + Config());
+  EXPECT_EQ(twice.status, 1);
+  EXPECT_THAT(twice.output, HasSubstr("--policy base: given twice"));
 
   EXPECT_NE(Symx("run").status, 0);
   EXPECT_NE(Symx("frobnicate").status, 0);
@@ -212,7 +215,7 @@ TEST_F(RunCommandTest, VerifyPassesTheShippedSymmetriesAndFailsAWrongOne) {
       dir_ + "/wrong.yaml", "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
                             "plugins: [{name: flip_x, library: mirror_x}, {name: reflect_y, library: reflection}]\n");
   const Result bad = Symx("verify " + wrong + " --states 100");
-  EXPECT_EQ(bad.status, 1);
+  EXPECT_EQ(bad.status, 2) << "2: not a symmetry; 1 is for errors";
   EXPECT_THAT(bad.output, AllOf(HasSubstr("flip_x: FAIL"), HasSubstr("reflect_y: PASS"),
                                 HasSubstr("1 of 2 transforms are not symmetries")));
   EXPECT_THAT(bad.output, ::testing::ContainsRegex("residual [0-9.e+-]+ at obs\\[[03]\\] ee-(shoulder|goal) x"));

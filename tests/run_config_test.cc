@@ -140,6 +140,16 @@ TEST_F(RunConfigTest, ARepeatedKeyIsAnError) {
               HasSubstr("env: key 'episodes' appears twice"));
 }
 
+TEST_F(RunConfigTest, NamesMustBeSafeInFileNames) {
+  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\npolicies: {my__policy: {candidates: []}}\noutput: o\n"),
+              HasSubstr("invalid policy name 'my__policy'"));
+  EXPECT_THAT(Error("env: {}\nmodels: {a/b: models/a.pt}\npolicies: {p: {candidates: []}}\noutput: o\n"),
+              HasSubstr("invalid model set name 'a/b'"));
+  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\nplugins: [{name: 'r+s', library: reflection}]\n"
+                    "policies: {p: {candidates: []}}\noutput: o\n"),
+              HasSubstr("invalid plugin name 'r+s'"));
+}
+
 TEST_F(RunConfigTest, PolicyOnAnUnknownModelSet) {
   EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\npolicies: {base: {candidates: [], models: [b]}}\noutput: o\n"),
               HasSubstr("policies.base.models[0]: unknown model set 'b'"));

@@ -46,7 +46,9 @@ test "$(wc -l < results/episodes.csv)" -eq $((1 + 3 * 20))
 
 echo "== a bad parameter is a one-line error"
 sed -i 's/index: 13/index: 99/' wrist_roll.yaml
-if "$symx" verify wrist_roll.yaml 2> "$work/err.txt"; then echo "expected failure"; exit 1; fi
+status=0
+"$symx" verify wrist_roll.yaml 2> "$work/err.txt" || status=$?
+test "$status" -eq 1   # an error, not a failed verification (2)
 grep -q "parameter 'index': index 99 is out of range for dimension 15" "$work/err.txt"
 test "$(wc -l < "$work/err.txt")" -eq 1
 echo "sdk out-of-tree: ok"

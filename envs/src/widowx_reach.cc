@@ -53,11 +53,11 @@ std::shared_ptr<const WidowXModel> WidowXModel::Load(const std::string& mjcf_pat
   InstallMujocoHandlers();
   // the built-in model is compiled once per process and shared
   static std::mutex cache_mutex;
-  static std::weak_ptr<const WidowXModel> builtin;
+  static std::shared_ptr<const WidowXModel> builtin;  // kept: jobs come and go, the model stays
   std::unique_lock<std::mutex> lock(cache_mutex, std::defer_lock);
   if (mjcf_path.empty()) {
     lock.lock();
-    if (auto cached = builtin.lock()) return cached;
+    if (builtin) return builtin;
   }
 
   std::shared_ptr<WidowXModel> result(new WidowXModel());

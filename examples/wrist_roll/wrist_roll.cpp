@@ -17,7 +17,7 @@ class WristRoll {
   static constexpr const char* kParams[] = {"index", nullptr};
 
   WristRoll(const symx::sdk::Params& params, int obs_dim, int /*act_dim*/)
-      : index_(static_cast<int>(params.GetDouble("index", 13))) {
+      : index_(params.GetInt("index", 13)) {
     symx::sdk::CheckIndices("index", {index_}, obs_dim);  // throws a clear message
   }
 

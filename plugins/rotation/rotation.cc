@@ -26,7 +26,7 @@ class Rotation {
 
   Rotation(const symx::sdk::Params& params, int obs_dim, int)
       : vectors_(params.GetInts("vectors", {0, 3, 6})),
-        angle_index_(static_cast<int>(params.GetDouble("angle_index", 9))),
+        angle_index_(params.GetInt("angle_index", 9)),
         fixed_(params.Has("angle_deg")),
         phi_(params.GetDouble("angle_deg", 0.0) * kPi / 180.0) {
     symx::sdk::CheckIndices("angle_index", {angle_index_}, obs_dim);

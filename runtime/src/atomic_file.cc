@@ -3,7 +3,11 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
+#include <cstdint>
+#include <functional>
+#include <thread>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -13,7 +17,11 @@
 namespace symx {
 
 void WriteFileAtomically(const std::string& path, const std::string& content) {
-  const std::string temp = path + ".tmp." + std::to_string(::getpid());
+  // unique per process, thread and call: two writers never share a temp file
+  static std::atomic<uint64_t> counter{0};
+  const std::string temp = path + ".tmp." + std::to_string(::getpid()) + "." +
+                           std::to_string(std::hash<std::thread::id>()(std::this_thread::get_id()) % 100000) +
+                           "." + std::to_string(counter.fetch_add(1));
   const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) throw std::runtime_error(path + ": cannot write: " + std::strerror(errno));
   std::size_t written = 0;
@@ -28,8 +36,11 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
     }
     written += static_cast<std::size_t>(n);
   }
-  if (::fsync(fd) != 0 || ::close(fd) != 0 || ::rename(temp.c_str(), path.c_str()) != 0) {
-    const std::string reason = std::strerror(errno);
+  const bool synced = ::fsync(fd) == 0;
+  const int sync_errno = errno;
+  const bool closed = ::close(fd) == 0;  // always closed, even if fsync failed
+  if (!synced || !closed || ::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(!synced ? sync_errno : errno);
     ::unlink(temp.c_str());
     throw std::runtime_error(path + ": cannot write: " + reason);
   }

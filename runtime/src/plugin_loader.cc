@@ -82,7 +82,12 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
                         " (add its folder to plugin_path or SYMX_PLUGIN_PATH)");
     }
   }
-  // 2. refuse files anybody could have replaced
+  // 2. refuse files anybody could have replaced (checked on the real file, not a symlink to it)
+  {
+    std::error_code ec;
+    const fs::path real = fs::canonical(path, ec);
+    if (!ec) path = real.string();
+  }
   const std::string dir = fs::path(path).parent_path().string();
   if (WritableByOthers(path)) {
     throw PluginError(path + ": refusing to load a plugin file writable by others (chmod o-w)");

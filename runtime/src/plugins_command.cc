@@ -53,6 +53,7 @@ int PluginsCommand(const std::string& config_path) {
         }
       }
     }
+    if (failures) std::printf("  (%d librar%s found but unusable, see above)\n", failures, failures == 1 ? "y" : "ies");
     if (!config_path.empty()) {
       const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
       std::printf("declared in %s:\n", config_path.c_str());

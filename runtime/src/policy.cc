@@ -6,11 +6,12 @@
 namespace symx {
 
 SymmetryPolicy::SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim,
-                               int act_dim)
-    : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim) {
+                               int act_dim, float action_low, float action_high)
+    : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim), action_low_(action_low), action_high_(action_high) {
   candidates_.push_back({"identity", {}});
   for (auto& c : candidates) candidates_.push_back(std::move(c));
   stages_.resize(candidates_.size());
+  rows_of_.resize(candidates_.size());
   for (std::size_t k = 0; k < candidates_.size(); ++k) stages_[k].resize(candidates_[k].chain.size() + 1);
 }
 
@@ -74,14 +75,14 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
   values_.resize(static_cast<std::size_t>(K1) * rows);
   model.Value(views_.data(), static_cast<int64_t>(K1) * rows, values_.data());
 
-  std::vector<std::vector<int>> rows_of(K1);
+  for (auto& rows_of_k : rows_of_) rows_of_k.clear();
   for (int r = 0; r < rows; ++r) {
     int best = 0;
     for (int k = 1; k < K1; ++k) {
       if (values_[k * rows + r] > values_[best * rows + r]) best = k;  // strict: ties to lower k
     }
     choices[r] = {best, values_[best * rows + r] - values_[r]};
-    rows_of[best].push_back(r);
+    rows_of_[best].push_back(r);
   }
 
   if (mode_ == ChooseMode::kValue) {
@@ -95,24 +96,24 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
     model.Act(chosen_obs_.data(), rows, view_actions_.data());
     std::memcpy(actions, view_actions_.data(), view_actions_.size() * sizeof(float));  // identity rows
     for (int k = 1; k < K1; ++k) {
-      if (!rows_of[k].empty()) MapBack(k, rows_of[k], rows, view_actions_.data(), actions);
+      if (!rows_of_[k].empty()) MapBack(k, rows_of_[k], rows, view_actions_.data(), actions);
     }
     return;
   }
 
-  // kAverage: every view acts, every action is mapped back, the mean is taken
+  // kAverage: every view acts, every action is mapped back and clipped, the mean is taken
   view_actions_.resize(static_cast<std::size_t>(K1) * rows * act_dim_);
   model.Act(views_.data(), static_cast<int64_t>(K1) * rows, view_actions_.data());
-  std::vector<int> all(rows);
-  for (int r = 0; r < rows; ++r) all[r] = r;
-  std::vector<float> mapped(static_cast<std::size_t>(rows) * act_dim_);
-  std::memcpy(actions, view_actions_.data(), mapped.size() * sizeof(float));
+  all_rows_.resize(rows);
+  for (int r = 0; r < rows; ++r) all_rows_[r] = r;
+  const std::size_t n = static_cast<std::size_t>(rows) * act_dim_;
+  mapped_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) actions[i] = std::clamp(view_actions_[i], action_low_, action_high_);
   for (int k = 1; k < K1; ++k) {
-    MapBack(k, all, rows, view_actions_.data() + static_cast<std::size_t>(k) * rows * act_dim_,
-            mapped.data());
-    for (std::size_t i = 0; i < mapped.size(); ++i) actions[i] += mapped[i];
+    MapBack(k, all_rows_, rows, view_actions_.data() + static_cast<std::size_t>(k) * n, mapped_.data());
+    for (std::size_t i = 0; i < n; ++i) actions[i] += std::clamp(mapped_[i], action_low_, action_high_);
   }
-  for (std::size_t i = 0; i < mapped.size(); ++i) actions[i] /= static_cast<float>(K1);
+  for (std::size_t i = 0; i < n; ++i) actions[i] /= static_cast<float>(K1);
 }
 
 }  // namespace symx

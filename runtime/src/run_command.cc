@@ -40,11 +40,27 @@ struct Job {
   bool done = false;
 };
 
+// a file's identity for resuming: path, size and modification time
+std::string FileStamp(const std::string& path) {
+  std::error_code ec;
+  const auto size = fs::file_size(path, ec);
+  const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
+  return path + ":" + std::to_string(size) + ":" + std::to_string(mtime);
+}
+
+std::string Exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
+  return buf;
+}
+
+// What must match for a finished job file to be reused. kResultsVersion
+// changes whenever the engine's results for the same inputs would.
+constexpr const char* kResultsVersion = "symx-results-1";
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
                         const std::string& model_file) {
-  std::string text = "v1|" + std::string(StartModeName(config.env.options.start)) + "|" +
-                     std::to_string(config.env.options.base_low) + "|" +
-                     std::to_string(config.env.options.base_high) + "|" +
+  std::string text = std::string(kResultsVersion) + "|" + StartModeName(config.env.options.start) + "|" +
+                     Exact(config.env.options.base_low) + "|" + Exact(config.env.options.base_high) + "|" +
                      std::to_string(config.env.episodes) + "|" + std::to_string(config.env.seed) +
                      "|" + (policy.mode == ChooseMode::kValue ? "value" : "average");
   for (const auto& chain : policy.candidates) {
@@ -52,18 +68,14 @@ std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, con
     for (const auto& name : chain) {
       for (const auto& p : config.plugins) {
         if (p.name != name) continue;
-        text += set.Get(name).library().path() + "{";
+        text += FileStamp(set.Get(name).library().path()) + "{";  // a rebuilt plugin invalidates
         for (const auto& [k, v] : p.params) text += k + "=" + v + ";";
         text += "}";
       }
     }
     text += "]";
   }
-  std::error_code ec;
-  const auto size = fs::file_size(model_file, ec);
-  const auto mtime = fs::last_write_time(model_file, ec).time_since_epoch().count();
-  text += "|" + model_file + "|" + std::to_string(size) + "|" + std::to_string(mtime);
-  return Fnv1aHex(text);
+  return Fnv1aHex(text + "|" + FileStamp(model_file));
 }
 
 void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jobs_done, int jobs,
@@ -85,6 +97,9 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     if (!options.policies.empty()) {
       std::vector<PolicyConfig> kept;
       for (const std::string& name : options.policies) {
+        for (const auto& k : kept) {
+          if (k.name == name) throw ConfigError(config.file + ": --policy " + name + ": given twice");
+        }
         auto it = std::find_if(config.policies.begin(), config.policies.end(),
                                [&](const PolicyConfig& p) { return p.name == name; });
         if (it == config.policies.end()) {
@@ -95,10 +110,16 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
         kept.push_back(*it);
       }
       config.policies = std::move(kept);
+      // the summary compares with the baseline only if it ran; else with none
+      bool baseline_kept = false;
+      for (const auto& p : config.policies) baseline_kept = baseline_kept || p.name == config.baseline;
+      if (!baseline_kept) config.baseline.clear();
     }
     UseSingleThreadedTorch();
 
     const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
+    // the resolved config names the library files that were opened, so it reads back anywhere
+    for (auto& p : config.plugins) p.library = symmetries.Get(p.name).library().path();
     std::map<std::string, std::unique_ptr<ActorCriticModel>> models;
     for (const auto& set : config.model_sets) {
       std::set<std::string> stems;
@@ -174,7 +195,8 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
         Job& job = jobs[i];
         if (job.done) continue;
         try {
-          SymmetryPolicy policy(symmetries.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim);
+          SymmetryPolicy policy(symmetries.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim,
+                                kActionLow, kActionHigh);
           job.result.episodes = EvaluateJob(*job.model, policy, config.env, &g_stop, &steps);
           WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
           job.done = true;
@@ -183,7 +205,10 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           return;
         } catch (const std::exception& e) {
           std::lock_guard<std::mutex> lock(error_mutex);
-          if (first_error.empty()) first_error = e.what();
+          if (first_error.empty()) {
+            first_error = "job " + job.result.model_set + "/" + fs::path(job.result.model_file).stem().string() +
+                          "/" + job.result.policy + ": " + e.what();
+          }
           g_stop.store(true);
           return;
         }

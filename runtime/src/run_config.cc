@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cctype>
 #include <set>
 
 #include "symx/runtime/paths.h"
@@ -23,6 +24,18 @@ std::string ParamText(const YamlValue& v) {
     return out;
   }
   v.Fail("expected a scalar or a list of scalars");
+}
+
+// Names become parts of file names (<set>__<model>__<policy>.csv) and of
+// labels ("a+b", "label:steps|..."), so they are kept to a safe alphabet.
+std::string SafeName(const YamlValue& where, const std::string& name, const char* what) {
+  bool ok = !name.empty() && name.find("__") == std::string::npos;
+  for (char c : name) ok = ok && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-' || c == '.');
+  if (!ok) {
+    where.Fail(std::string("invalid ") + what + " name '" + name +
+               "': use letters, digits, '_', '-' and '.', without '__'");
+  }
+  return name;
 }
 
 EnvConfig ReadEnv(const YamlValue& value) {
@@ -55,7 +68,7 @@ std::vector<ModelSetConfig> ReadModels(const YamlValue& value, const std::string
   std::vector<ModelSetConfig> sets;
   if (!value.IsMap()) value.Fail("expected a map of model set name -> file, glob or list of them");
   for (const auto& [name, patterns] : value.Entries()) {
-    ModelSetConfig set{name, {}};
+    ModelSetConfig set{SafeName(patterns, name, "model set"), {}};
     for (const std::string& pattern : patterns.AsList<std::string>()) {
       std::vector<std::string> files = ExpandGlob(pattern, dir);
       if (files.empty()) {
@@ -76,7 +89,7 @@ std::vector<PluginConfig> ReadPlugins(const YamlValue& value) {
   for (const YamlValue& item : value.Items()) {
     YamlMap m(item, {"name", "library", "params"});
     PluginConfig p;
-    p.name = m.Get<std::string>("name");
+    p.name = SafeName(m.Child("name"), m.Get<std::string>("name"), "plugin");
     p.library = m.Get<std::string>("library");
     p.where = item.Where();
     if (p.name == "identity") m.Child("name").Fail("'identity' is built in; choose another name");
@@ -110,7 +123,7 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
   for (const auto& [name, body] : value.Entries()) {
     YamlMap m(body, {"candidates", "choose", "models"});
     PolicyConfig p;
-    p.name = name;
+    p.name = SafeName(body, name, "policy");
     for (const YamlValue& c : m.Child("candidates").Items()) {
       std::vector<std::string> chain;
       if (c.IsSequence()) {

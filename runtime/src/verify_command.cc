@@ -52,7 +52,7 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     if (failed) {
       std::fprintf(stderr, "symx verify: %d of %zu transforms are not symmetries of widowx_reach within %.1e\n",
                    failed, targets.size(), options.tolerance);
-      return 1;
+      return kExitNotASymmetry;
     }
     std::printf("symx verify: all %zu transforms are symmetries of widowx_reach on interior states\n",
                 targets.size());

@@ -65,6 +65,12 @@ class Params {
     if (v.size() != 1) throw ParamError("parameter '" + key + "': expected one number");
     return v[0];
   }
+  int GetInt(const std::string& key, int fallback) const {
+    if (!Has(key)) return fallback;
+    const std::vector<int> v = Parse<int>(key, "an integer");
+    if (v.size() != 1) throw ParamError("parameter '" + key + "': expected one integer");
+    return v[0];
+  }
   std::vector<int> GetInts(const std::string& key, std::vector<int> fallback) const {
     return Has(key) ? Parse<int>(key, "a list of integers") : fallback;
   }

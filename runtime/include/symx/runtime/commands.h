@@ -27,5 +27,7 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
 inline constexpr int kExitInterrupted = 130;
+// exit status of `symx verify` when a transform fails its checks (errors exit 1)
+inline constexpr int kExitNotASymmetry = 2;
 
 }  // namespace symx

@@ -7,6 +7,7 @@
 // mapped back through the chain.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -22,7 +23,7 @@ struct Candidate {
 
 enum class ChooseMode {
   kValue,    // act on the view with the highest V (Algorithm 1)
-  kAverage,  // act on every view, map every action back, average them
+  kAverage,  // act on every view, map every action back, clip each to the bounds, average
 };
 
 struct StepChoice {
@@ -32,8 +33,13 @@ struct StepChoice {
 
 class SymmetryPolicy {
  public:
-  // `candidates` excludes the identity, which is always candidate 0.
-  SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim, int act_dim);
+  // `candidates` excludes the identity, which is always candidate 0. The
+  // action bounds matter only to kAverage, which averages clipped actions (the
+  // environment clips each action anyway, so an out-of-range view must not
+  // outweigh the others).
+  SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim, int act_dim,
+                 float action_low = -std::numeric_limits<float>::infinity(),
+                 float action_high = std::numeric_limits<float>::infinity());
 
   const std::vector<Candidate>& candidates() const { return candidates_; }  // identity first
   int num_candidates() const { return static_cast<int>(candidates_.size()); }
@@ -54,6 +60,10 @@ class SymmetryPolicy {
   std::vector<Candidate> candidates_;
   ChooseMode mode_;
   int obs_dim_, act_dim_;
+  float action_low_, action_high_;
+  std::vector<std::vector<int>> rows_of_;  // per candidate, the rows it won this step
+  std::vector<int> all_rows_;
+  std::vector<float> mapped_;
   // stages_[k][j]: the observation fed to transform j of candidate k (rows x obs_dim)
   std::vector<std::vector<std::vector<float>>> stages_;
   std::vector<float> views_, values_, chosen_obs_, view_actions_, gather_obs_, gather_act_,
