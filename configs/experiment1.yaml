@@ -3,7 +3,8 @@
 # policy per model, fixed start. The policies after those three go beyond the
 # paper, in the same tables and figures: the full mirror (also q5), the full
 # group of reflection and rotation, several rotation alternatives at once, and
-# averaging the mapped-back actions instead of choosing by value. Nothing is
+# averaging the mapped-back actions (clipped to the action bounds, or raw)
+# instead of choosing by value. Nothing is
 # compiled for any of them: two plugin libraries serve every alternative.
 # Run: build/bin/symx run configs/experiment1.yaml
 env: {task: widowx_reach, start: fixed, episodes: 100, seed: 1000}
@@ -27,5 +28,7 @@ policies:
   rotations: {candidates: [rotate_base, rot90, rot180, rot270]}
   group_average: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average}
   rotations_average: {candidates: [rotate_base, rot90, rot180, rot270], choose: average}
+  group_average_unclipped: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average_unclipped}
+  rotations_average_unclipped: {candidates: [rotate_base, rot90, rot180, rot270], choose: average_unclipped}
 baseline: base
 output: ../results/experiment1

@@ -27,5 +27,7 @@ policies:
   rotations: {candidates: [rotate_base, rot90, rot180, rot270], models: [exp1]}
   group_average: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average, models: [exp1]}
   rotations_average: {candidates: [rotate_base, rot90, rot180, rot270], choose: average, models: [exp1]}
+  group_average_unclipped: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average_unclipped, models: [exp1]}
+  rotations_average_unclipped: {candidates: [rotate_base, rot90, rot180, rot270], choose: average_unclipped, models: [exp1]}
 baseline: base
 output: ../results/experiment2

@@ -74,21 +74,24 @@ TEST(SymmetryPolicy, AverageModeMeansTheMappedBackActions) {
   EXPECT_THAT(actions, ::testing::ElementsAre(0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));
 }
 
-TEST(SymmetryPolicy, AverageModeClipsEachViewsActionFirst) {
+TEST(SymmetryPolicy, AverageModeClipsEachViewsActionUnlessUnclipped) {
   const std::string dir = testing::MakeTempDir();
   std::vector<float> value_w(15, 0.0f), act_w(6 * 15, 0.0f);
-  act_w[0 * 15 + 1] = 100.0f;  // a0 = 100 * obs[1]: far out of range, sign flipped by the mirror
-  testing::SaveLinearModel(dir + "/m.pt", value_w, 0.0f, act_w, {0, 0, 0, 0, 0, 0});
+  act_w[0 * 15 + 1] = 100.0f;  // a0 = 100 * obs[1] + 1: far out of range
+  testing::SaveLinearModel(dir + "/m.pt", value_w, 0.0f, act_w, {1, 0, 0, 0, 0, 0});
   auto model = ActorCriticModel::Load(dir + "/m.pt", 15, 6);
-  auto reflect = MakeTransform("reflection", {{"obs_negate", "9"}});  // obs[1] kept: both views give a0 = 30
-  SymmetryPolicy policy({{"reflect", {reflect.get()}}}, ChooseMode::kAverage, 15, 6, -2.0f, 2.0f);
+  // 180 degrees maps obs[1] to -obs[1] and leaves actions alone
+  auto half_turn = MakeTransform("rotation", {{"angle_deg", "180"}});
   std::vector<float> obs(15, 0.0f);
-  obs[1] = 0.3f;
+  obs[1] = 0.3f;  // identity view: a0 = 31; turned view: a0 = -29
   std::vector<float> actions(6);
   StepChoice choice;
-  policy.Act(*model, obs.data(), 1, actions.data(), &choice);
-  // identity: clip(30) = 2; mirrored view: a0 = 30 mapped back to -30, clipped to -2: mean 0
-  EXPECT_FLOAT_EQ(actions[0], 0.0f);
+  SymmetryPolicy clipped({{"turn", {half_turn.get()}}}, ChooseMode::kAverage, 15, 6, -2.0f, 2.0f);
+  clipped.Act(*model, obs.data(), 1, actions.data(), &choice);
+  EXPECT_NEAR(actions[0], 0.0f, 1e-5);  // (clip(31) + clip(-29)) / 2 = (2 - 2) / 2
+  SymmetryPolicy raw({{"turn", {half_turn.get()}}}, ChooseMode::kAverageUnclipped, 15, 6, -2.0f, 2.0f);
+  raw.Act(*model, obs.data(), 1, actions.data(), &choice);
+  EXPECT_NEAR(actions[0], 1.0f, 1e-4);  // (31 - 29) / 2
 }
 
 TEST(SymmetryPolicy, CompositionAppliesLeftToRightAndMapsBackRightToLeft) {

@@ -5,6 +5,25 @@
 
 namespace symx {
 
+const char* ChooseModeName(ChooseMode mode) {
+  switch (mode) {
+    case ChooseMode::kValue: return "value";
+    case ChooseMode::kAverage: return "average";
+    case ChooseMode::kAverageUnclipped: return "average_unclipped";
+  }
+  return "?";
+}
+
+bool ParseChooseMode(const std::string& name, ChooseMode* mode) {
+  for (ChooseMode m : {ChooseMode::kValue, ChooseMode::kAverage, ChooseMode::kAverageUnclipped}) {
+    if (name == ChooseModeName(m)) {
+      *mode = m;
+      return true;
+    }
+  }
+  return false;
+}
+
 SymmetryPolicy::SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim,
                                int act_dim, float action_low, float action_high)
     : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim), action_low_(action_low), action_high_(action_high) {
@@ -101,17 +120,20 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
     return;
   }
 
-  // kAverage: every view acts, every action is mapped back and clipped, the mean is taken
+  // kAverage(Unclipped): every view acts, every action is mapped back (and clipped), the mean is taken
   view_actions_.resize(static_cast<std::size_t>(K1) * rows * act_dim_);
   model.Act(views_.data(), static_cast<int64_t>(K1) * rows, view_actions_.data());
   all_rows_.resize(rows);
   for (int r = 0; r < rows; ++r) all_rows_[r] = r;
   const std::size_t n = static_cast<std::size_t>(rows) * act_dim_;
+  const bool clip = mode_ == ChooseMode::kAverage;
+  const float low = clip ? action_low_ : -std::numeric_limits<float>::infinity();
+  const float high = clip ? action_high_ : std::numeric_limits<float>::infinity();
   mapped_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) actions[i] = std::clamp(view_actions_[i], action_low_, action_high_);
+  for (std::size_t i = 0; i < n; ++i) actions[i] = std::clamp(view_actions_[i], low, high);
   for (int k = 1; k < K1; ++k) {
     MapBack(k, all_rows_, rows, view_actions_.data() + static_cast<std::size_t>(k) * n, mapped_.data());
-    for (std::size_t i = 0; i < n; ++i) actions[i] += std::clamp(mapped_[i], action_low_, action_high_);
+    for (std::size_t i = 0; i < n; ++i) actions[i] += std::clamp(mapped_[i], low, high);
   }
   for (std::size_t i = 0; i < n; ++i) actions[i] /= static_cast<float>(K1);
 }

@@ -62,7 +62,7 @@ std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, con
   std::string text = std::string(kResultsVersion) + "|" + StartModeName(config.env.options.start) + "|" +
                      Exact(config.env.options.base_low) + "|" + Exact(config.env.options.base_high) + "|" +
                      std::to_string(config.env.episodes) + "|" + std::to_string(config.env.seed) +
-                     "|" + (policy.mode == ChooseMode::kValue ? "value" : "average");
+                     "|" + ChooseModeName(policy.mode);
   for (const auto& chain : policy.candidates) {
     text += "|[";
     for (const auto& name : chain) {

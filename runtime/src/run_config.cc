@@ -135,12 +135,8 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
       p.candidates.push_back(std::move(chain));
     }
     const std::string choose = m.Get<std::string>("choose", "value");
-    if (choose == "value") {
-      p.mode = ChooseMode::kValue;
-    } else if (choose == "average") {
-      p.mode = ChooseMode::kAverage;
-    } else {
-      m.Child("choose").Fail("expected 'value' or 'average', got '" + choose + "'");
+    if (!ParseChooseMode(choose, &p.mode)) {
+      m.Child("choose").Fail("expected 'value', 'average' or 'average_unclipped', got '" + choose + "'");
     }
     if (auto models = m.Find("models")) {
       for (const YamlValue& s : models->Items()) {
@@ -244,7 +240,7 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
       }
     }
     out << YAML::EndSeq;
-    out << YAML::Key << "choose" << YAML::Value << (p.mode == ChooseMode::kValue ? "value" : "average");
+    out << YAML::Key << "choose" << YAML::Value << ChooseModeName(p.mode);
     out << YAML::Key << "models" << YAML::Value << YAML::Flow << p.model_sets;
     out << YAML::EndMap;
   }

@@ -24,7 +24,13 @@ struct Candidate {
 enum class ChooseMode {
   kValue,    // act on the view with the highest V (Algorithm 1)
   kAverage,  // act on every view, map every action back, clip each to the bounds, average
+  kAverageUnclipped,  // the same without clipping: views with large actions weigh more
 };
+
+// "value", "average", "average_unclipped" (the YAML `choose:` values)
+const char* ChooseModeName(ChooseMode mode);
+// Parses a name; false if it is none of them.
+bool ParseChooseMode(const std::string& name, ChooseMode* mode);
 
 struct StepChoice {
   int winner = 0;         // index into candidates() of the highest-valued view
