@@ -232,7 +232,7 @@ std::string SummaryJson(const RunSummary& s) {
 std::string SummaryTable(const RunSummary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-16s %-20s %4s  %-20s  %-18s  %5s  %-9s  %-10s  %s\n", "models",
+  std::snprintf(line, sizeof(line), "%-16s %-28s %4s  %-20s  %-18s  %5s  %-9s  %-10s  %s\n", "models",
                 "policy", "n", "success % mean+-std", "return mean+-std", ">90%", "reward up", "success >=",
                 "steps won per candidate");
   out += line;
@@ -245,19 +245,19 @@ std::string SummaryTable(const RunSummary& s) {
                                ? "-" : std::to_string(g.reward_improved) + "/" + std::to_string(g.models);
     const std::string ge = g.success_at_least < 0 || g.policy == s.baseline
                                ? "-" : std::to_string(g.success_at_least) + "/" + std::to_string(g.models);
-    std::snprintf(line, sizeof(line), "%-16s %-20s %4d  %8.2f +- %-8.2f  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
+    std::snprintf(line, sizeof(line), "%-16s %-28s %4d  %8.2f +- %-8.2f  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
                   g.model_set.c_str(), g.policy.c_str(), g.models, g.success_mean, g.success_std,
                   g.return_mean, g.return_std, g.above_90, up.c_str(), ge.c_str(), wins.c_str());
     out += line;
   }
   // the distribution of the models' mean reward (the paper's Fig. 3)
-  std::snprintf(line, sizeof(line), "\n%-16s %-20s  %s\n", "models", "policy",
+  std::snprintf(line, sizeof(line), "\n%-16s %-28s  %s\n", "models", "policy",
                 "mean reward per model: min / 25% / median / 75% / max");
   out += line;
   for (const auto& g : s.groups) {
     const auto& q = g.return_quantiles;
     if (q.size() != 5) continue;
-    std::snprintf(line, sizeof(line), "%-16s %-20s  %7.2f / %7.2f / %7.2f / %7.2f / %7.2f\n", g.model_set.c_str(),
+    std::snprintf(line, sizeof(line), "%-16s %-28s  %7.2f / %7.2f / %7.2f / %7.2f / %7.2f\n", g.model_set.c_str(),
                   g.policy.c_str(), q[0], q[1], q[2], q[3], q[4]);
     out += line;
   }
