@@ -65,7 +65,7 @@ def main(argv):
     plt.close(fig)
 
     # Fig. 3: distribution of mean reward per model
-    fig, ax = plt.subplots(figsize=(max(5.0, 1.5 * n), 4.0))
+    fig, ax = plt.subplots(figsize=(max(5.0, 1.2 * n), 5.0))
     data = [g["model_mean_return"] for g in groups]
     parts = ax.violinplot(data, showmedians=True)
     for body, g in zip(parts["bodies"], groups):
@@ -76,9 +76,17 @@ def main(argv):
         xs = [i + (j % 7 - 3) * 0.02 for j in range(len(ys))]
         ax.scatter(xs, ys, s=6, color=colour_of[g["model_set"]])
     ax.set_xticks(range(1, n + 1))
-    ax.set_xticklabels([label(g) for g in groups], fontsize=8)
+    ax.set_xticklabels([label(g) for g in groups], fontsize=8, rotation=30, ha="right")
+    # the other model sets' medians (e.g. Trained Random) across the plot, for comparison
+    for g in groups:
+        if g["model_set"] != sets[0] and g["model_mean_return"]:
+            ys = sorted(g["model_mean_return"])
+            median = ys[len(ys) // 2] if len(ys) % 2 else 0.5 * (ys[len(ys) // 2 - 1] + ys[len(ys) // 2])
+            ax.axhline(median, color=colour_of[g["model_set"]], linestyle="--", linewidth=1,
+                       label=f'median, {g["model_set"]} {g["policy"]}')
     ax.set_ylabel("mean episode reward per model")
     handles = [plt.Line2D([], [], color=colour_of[s], marker="o", linestyle="", label=s) for s in sets]
+    handles += [h for h in ax.get_lines() if h.get_label().startswith("median")]
     ax.legend(handles=handles, title="model set", fontsize=8)
     ax.set_title("Mean reward per model")
     fig.tight_layout()
