@@ -6,9 +6,3 @@ target_link_libraries(symx_train
   PUBLIC symx_envs symx_common
   PRIVATE ${TORCH_LIBRARIES} fmt::fmt Threads::Threads)
 target_compile_options(symx_train PRIVATE ${SYMX_WARNINGS})
-
-# the trainer on its own; `symx train` calls the same RunTrainCommand()
-add_executable(symx_train_main src/train_main.cc)
-set_target_properties(symx_train_main PROPERTIES OUTPUT_NAME symx_train)
-target_link_libraries(symx_train_main PRIVATE symx_train symx_model)
-target_compile_options(symx_train_main PRIVATE ${SYMX_WARNINGS})
