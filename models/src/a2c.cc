@@ -663,19 +663,18 @@ void A2CEnsemble::Export(int model, const std::string& path) const {
     };
     reg("obs_mean", mean);
     reg("obs_var", var);
-    reg("pi_w1", piece(s.actor.w1, s.actor.in, s.actor.hidden));
-    reg("pi_b1", piece(s.actor.b1, 1, s.actor.hidden));
-    reg("pi_w2", piece(s.actor.w2, s.actor.hidden, s.actor.hidden));
-    reg("pi_b2", piece(s.actor.b2, 1, s.actor.hidden));
-    reg("pi_w3", piece(s.actor.w3, s.actor.hidden, s.actor.out));
-    reg("pi_b3", piece(s.actor.b3, 1, s.actor.out));
+    // one MLP's three layers as <prefix>_w1.._b3 (weights stored [in, out])
+    auto reg_mlp = [&](const std::string& prefix, const auto& net) {
+      reg(prefix + "_w1", piece(net.w1, net.in, net.hidden));
+      reg(prefix + "_b1", piece(net.b1, 1, net.hidden));
+      reg(prefix + "_w2", piece(net.w2, net.hidden, net.hidden));
+      reg(prefix + "_b2", piece(net.b2, 1, net.hidden));
+      reg(prefix + "_w3", piece(net.w3, net.hidden, net.out));
+      reg(prefix + "_b3", piece(net.b3, 1, net.out));
+    };
+    reg_mlp("pi", s.actor);
     reg("log_std", log_std);
-    reg("vf_w1", piece(s.critic.w1, s.critic.in, s.critic.hidden));
-    reg("vf_b1", piece(s.critic.b1, 1, s.critic.hidden));
-    reg("vf_w2", piece(s.critic.w2, s.critic.hidden, s.critic.hidden));
-    reg("vf_b2", piece(s.critic.b2, 1, s.critic.hidden));
-    reg("vf_w3", piece(s.critic.w3, s.critic.hidden, s.critic.out));
-    reg("vf_b3", piece(s.critic.b3, 1, s.critic.out));
+    reg_mlp("vf", s.critic);
     m.register_attribute("normalize_obs", c10::BoolType::get(), s.hp.normalize_obs);
     m.register_attribute("clip_obs", c10::FloatType::get(), s.hp.clip_obs);
     m.register_attribute("epsilon", c10::FloatType::get(), s.hp.norm_epsilon);
