@@ -202,8 +202,13 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   EXPECT_EQ(twice.status, 1);
   EXPECT_THAT(twice.output, HasSubstr("--policy base: given twice"));
 
-  EXPECT_NE(Symx("run").status, 0);
-  EXPECT_NE(Symx("frobnicate").status, 0);
+  // usage errors: one line, status 2
+  for (const char* args : {"run", "frobnicate", "", "verify x.yaml --states -3", "run x.yaml --threads 0"}) {
+    const Result usage = Symx(args);
+    EXPECT_EQ(usage.status, 2) << args;
+    EXPECT_EQ(std::count(usage.output.begin(), usage.output.end(), '\n'), 1) << args << ": " << usage.output;
+    EXPECT_THAT(usage.output, HasSubstr("symx: ")) << args;
+  }
 }
 
 TEST_F(RunCommandTest, VerifyPassesTheShippedSymmetriesAndFailsAWrongOne) {

@@ -21,7 +21,8 @@ int main(int argc, char** argv) {
   auto* run = app.add_subcommand("run", "evaluate models under the policies of a run config");
   run->add_option("config", config, "run config (YAML)")->required();
   run->add_option("-o,--output", run_options.output, "results folder (overrides the config)");
-  run->add_option("-j,--threads", run_options.threads, "worker threads (overrides the config)");
+  run->add_option("-j,--threads", run_options.threads, "worker threads (overrides the config)")
+      ->check(CLI::Range(1, 256));
   run->add_flag("--fresh", run_options.fresh, "recompute jobs an earlier run finished");
   run->add_option("--policy", run_options.policies, "run only this policy (repeatable)");
   run->add_flag("--no-progress", no_progress, "no progress line");
@@ -36,11 +37,11 @@ int main(int argc, char** argv) {
   auto* verify = app.add_subcommand("verify", "check that declared plugins are symmetries of the environment");
   verify->add_option("config", verify_config, "config declaring the plugins (YAML)")->required();
   verify->add_option("--plugin", verify_only, "only this plugin or composition (e.g. rotate_base+reflect_y)");
-  verify->add_option("--states", verify_options.states, "interior states sampled")->check(CLI::PositiveNumber);
+  verify->add_option("--states", verify_options.states, "interior states sampled")->check(CLI::Range(1, 100000000));
   verify->add_option("--clip-states", verify_options.clip_states, "states sampled near the joint clip")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, 100000000));
   verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1e-12, 1e6));
   verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
 
   std::string train_config;
@@ -51,8 +52,16 @@ int main(int argc, char** argv) {
 
   try {
     app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
+  } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // usage errors: one line, exit status 2
+    std::fprintf(stderr, "symx: %s (see symx --help)\n", e.what());
+    return 2;
   }
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;
