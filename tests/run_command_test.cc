@@ -220,7 +220,7 @@ TEST_F(RunCommandTest, VerifyPassesTheShippedSymmetriesAndFailsAWrongOne) {
       dir_ + "/wrong.yaml", "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
                             "plugins: [{name: flip_x, library: mirror_x}, {name: reflect_y, library: reflection}]\n");
   const Result bad = Symx("verify " + wrong + " --states 100");
-  EXPECT_EQ(bad.status, 2) << "2: not a symmetry; 1 is for errors";
+  EXPECT_EQ(bad.status, 3) << "3: not a symmetry; 1 is for errors, 2 for usage";
   EXPECT_THAT(bad.output, AllOf(HasSubstr("flip_x: FAIL"), HasSubstr("reflect_y: PASS"),
                                 HasSubstr("1 of 2 transforms are not symmetries")));
   EXPECT_THAT(bad.output, ::testing::ContainsRegex("residual [0-9.e+-]+ at obs\\[[03]\\] ee-(shoulder|goal) x"));

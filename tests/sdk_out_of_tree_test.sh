@@ -48,7 +48,7 @@ echo "== a bad parameter is a one-line error"
 sed -i 's/index: 13/index: 99/' wrist_roll.yaml
 status=0
 "$symx" verify wrist_roll.yaml 2> "$work/err.txt" || status=$?
-test "$status" -eq 1   # an error, not a failed verification (2)
+test "$status" -eq 1   # an error, not a failed verification (3)
 grep -q "parameter 'index': index 99 is out of range for dimension 15" "$work/err.txt"
 test "$(wc -l < "$work/err.txt")" -eq 1
 echo "sdk out-of-tree: ok"

@@ -27,7 +27,9 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
 inline constexpr int kExitInterrupted = 130;
-// exit status of `symx verify` when a transform fails its checks (errors exit 1)
-inline constexpr int kExitNotASymmetry = 2;
+// Exit statuses: 0 success, 1 bad input or failure (one line on stderr),
+// 2 usage error (CLI), 3 `symx verify` found a transform that is not a
+// symmetry, 130 interrupted (SIGINT/SIGTERM; finished jobs are kept).
+inline constexpr int kExitNotASymmetry = 3;
 
 }  // namespace symx
