@@ -556,22 +556,27 @@ std::vector<float> A2CEnsemble::NormalizeObs(int model, const float* raw_obs, in
   return out;
 }
 
+namespace {
+
+// One MLP of one model on rows of normalised observations: rows x cols floats.
+std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, const float* obs, int rows,
+                               int cols) {
+  c10::InferenceMode guard;
+  at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, kObsDim}, at::kFloat);
+  at::Tensor y = Forward(MakeViews(model_row, net), x).contiguous();
+  return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + static_cast<size_t>(rows) * cols);
+}
+
+}  // namespace
+
 std::vector<float> A2CEnsemble::ValueNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  c10::InferenceMode guard;
-  const at::Tensor row = impl_->ModelRow(model);
-  at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, kObsDim}, at::kFloat);
-  at::Tensor v = Forward(MakeViews(row, impl_->critic), x).contiguous();
-  return std::vector<float>(v.data_ptr<float>(), v.data_ptr<float>() + rows);
+  return ForwardRows(impl_->ModelRow(model), impl_->critic, obs, rows, 1);
 }
 
 std::vector<float> A2CEnsemble::ActMeanNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  c10::InferenceMode guard;
-  const at::Tensor row = impl_->ModelRow(model);
-  at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, kObsDim}, at::kFloat);
-  at::Tensor a = Forward(MakeViews(row, impl_->actor), x).contiguous();
-  return std::vector<float>(a.data_ptr<float>(), a.data_ptr<float>() + rows * kActDim);
+  return ForwardRows(impl_->ModelRow(model), impl_->actor, obs, rows, kActDim);
 }
 
 std::vector<float> A2CEnsemble::Value(int model, const float* raw_obs, int rows) const {
