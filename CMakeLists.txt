@@ -3,6 +3,8 @@ project(symx VERSION 0.1.0 LANGUAGES CXX)
 
 option(SYMX_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(SYMX_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+option(SYMX_SANITIZE "Build everything with -fsanitize=address,undefined (tests only, see scripts/test.sh)" OFF)
+option(SYMX_BUILD_FUZZERS "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,6 +16,12 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 # our code builds with these; third-party headers are included as SYSTEM
 set(SYMX_WARNINGS -Wall -Wextra)
+
+if(SYMX_SANITIZE)
+  # every target, plugins included, so that the host and its plugins agree
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 include(GNUInstallDirs)
 # build-tree layout mirrors the install layout, so the runtime finds its
@@ -48,6 +56,9 @@ endif()
 if(SYMX_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(SYMX_BUILD_FUZZERS)
+  add_subdirectory(fuzz)
 endif()
 
 
