@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libspdlog-dev libfmt-dev
   python3-torch python3-numpy python3-matplotlib
+  clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
 )
 
 missing=()
