@@ -38,6 +38,8 @@ add_library(symx_runtime STATIC
   src/run_command.cc
   src/plugins_command.cc
   src/verifier.cc
+  src/verify_batch.cc
+  src/verify_report.cc
   src/verify_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_model symx_envs Threads::Threads)

@@ -22,7 +22,7 @@ target_compile_options(symx_test_models PRIVATE ${SYMX_WARNINGS})
 
 # plugins built only for the tests, among them deliberately broken ones
 set(SYMX_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(plugin mirror_x faulty misnamed small_dims no_entry)
+foreach(plugin mirror_x faulty misnamed small_dims no_entry batch_bugs turn_to)
   symx_add_plugin(${plugin} SOURCES plugins/${plugin}.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 endforeach()
 symx_add_plugin(wrong_abi SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
@@ -30,7 +30,7 @@ target_compile_definitions(symx_plugin_wrong_abi PRIVATE SYMX_TEST_BAD_ABI)
 symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 add_custom_target(symx_test_plugins DEPENDS
   symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
-  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size
+  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size symx_plugin_batch_bugs symx_plugin_turn_to
   symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation)
 
 # definitions every runtime test may use
@@ -48,6 +48,9 @@ endforeach()
 symx_add_test(run_command_test SOURCES run_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(run_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(run_command_test symx_test_plugins symx)
+symx_add_test(verify_command_test SOURCES verify_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+target_compile_definitions(verify_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(verify_command_test symx_test_plugins symx)
 
 # the plugin SDK from outside: install, build examples/wrist_roll with
 # find_package(symx), load it through YAML, verify and run it

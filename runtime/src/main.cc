@@ -43,6 +43,13 @@ int main(int argc, char** argv) {
   verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
       ->check(CLI::Range(1e-12, 1e6));
   verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
+  verify->add_flag("--json", verify_options.json, "report as one JSON object on stdout (docs/verify.md)");
+  verify->add_flag("--require-in-distribution", verify_options.judge_distribution,
+                   "views outside the task's distribution fail (default: reported as a warning)");
+  verify->add_option("--model", verify_options.model, "also check the states this model's base policy visits (.pt)");
+  verify->add_option("--model-episodes", verify_options.model_episodes, "episodes rolled out with --model")
+      ->check(CLI::Range(1, 1000));
+  verify->add_flag("--isolate", verify_options.isolate, "run plugins in a child process (not yet available)");
 
   std::string train_config;
   bool train_no_progress = false;

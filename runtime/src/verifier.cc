@@ -49,11 +49,7 @@ Action Back(const std::vector<const SymmetryTransform*>& chain, const std::vecto
   return x;
 }
 
-struct Sample {
-  std::array<double, kNumJoints> q;
-  std::array<double, 3> goal;
-  Action action;
-};
+using Sample = TaskState;
 
 Sample Draw(SplitMix64& rng, bool near_clip) {
   Sample s;
@@ -69,6 +65,14 @@ Sample Draw(SplitMix64& rng, bool near_clip) {
     s.action[0] = static_cast<float>((rng.Uniform() < 0.5 ? -1.0 : 1.0) * rng.Uniform(1.0, 2.5));
   }
   return s;
+}
+
+// a joint one full step (the largest action) from the clip: the clip may bite
+bool NearClip(const Sample& s) {
+  for (int j = 0; j < kNumJoints; ++j) {
+    if (std::abs(s.q[j]) + 2.0 * kActionScale[j] > kJointLimit) return true;
+  }
+  return false;
 }
 
 class Accumulator {
@@ -94,7 +98,11 @@ class Accumulator {
       r_.worst_action = s.action;
     }
   }
-  CheckResult result() const { return r_; }
+  CheckResult result(bool judged = true) const {
+    CheckResult r = r_;
+    r.judged = judged;
+    return r;
+  }
 
  private:
   CheckResult r_;
@@ -107,19 +115,39 @@ std::vector<double> AbsDiff(const A& a, const B& b) {
   return d;
 }
 
-std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& chain, int count,
-                                   bool near_clip, const VerifyOptions& options, bool involution) {
-  SplitMix64 rng(options.seed * 2 + (near_clip ? 1 : 0) + 0x9E37ULL);
+double Outside(double x, double low, double high) { return std::max({0.0, low - x, x - high}); }
+
+// How far the view o^m lies outside the task's own states, per index: its
+// goal outside the goal box, and for start states its joints off the starts
+// the reset produces (the start pose; q1 in the base range for random_base).
+std::vector<double> OutOfDistribution(const Obs& om, bool starts, const WidowXReachOptions& task) {
+  std::vector<double> d(kObsDim, 0.0);
+  for (int k = 0; k < 3; ++k) d[kObsGoal + k] = Outside(om[kObsGoal + k], kGoalLow[k], kGoalHigh[k]);
+  if (starts) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      const double q = om[kObsJoints + j];
+      d[kObsJoints + j] = j == 0 && task.start == StartMode::kRandomBase
+                              ? Outside(q, task.base_low, task.base_high)
+                              : std::abs(q - kStartPose[j]);
+    }
+  }
+  return d;
+}
+
+std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& chain,
+                                   const std::vector<Sample>& samples, bool judged, bool starts,
+                                   const VerifyOptions& options, bool involution) {
   WidowXReachBatch env(2);  // slot 0: the real state, slot 1: the transformed one
   Accumulator realizable("realizable", kObsDim), equivariance("equivariance", kObsDim),
-      reward("reward", 1), invol("involution", kObsDim + kActDim);
-  for (int n = 0; n < count; ++n) {
-    const Sample s = Draw(rng, near_clip);
+      reward("reward", 1), invol("involution", kObsDim + kActDim),
+      in_distribution("in distribution", kObsDim);
+  for (const Sample& s : samples) {
     env.SetState(0, s.q.data(), s.goal.data());
     Obs o;
     std::copy(env.observation(0), env.observation(0) + kObsDim, o.begin());
     std::vector<Obs> stages;
     const Obs om = Forward(chain, o, &stages);
+    in_distribution.Add(OutOfDistribution(om, starts, options.task), s, options.tolerance);
 
     // realizable: the state o^m encodes, put into the environment
     double q_m[kNumJoints], goal_m[3];
@@ -148,26 +176,56 @@ std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& 
       invol.Add(d, s, options.tolerance);
     }
   }
-  std::vector<CheckResult> out = {realizable.result(), equivariance.result(), reward.result()};
-  if (involution) out.push_back(invol.result());
+  std::vector<CheckResult> out = {realizable.result(judged), equivariance.result(judged),
+                                  reward.result(judged)};
+  if (involution) out.push_back(invol.result(judged));
+  out.push_back(in_distribution.result(judged && options.judge_distribution));
   return out;
 }
 
-const char* kObsNames[kObsDim] = {"ee-shoulder x", "ee-shoulder y", "ee-shoulder z", "ee-goal x",
-                                  "ee-goal y",     "ee-goal z",     "goal x",        "goal y",
-                                  "goal z",        "q1",            "q2",            "q3",
-                                  "q4",            "q5",            "joint_6"};
+std::vector<Sample> DrawSamples(const VerifyOptions& options, bool near_clip, int count) {
+  SplitMix64 rng(options.seed * 2 + (near_clip ? 1 : 0) + 0x9E37ULL);
+  std::vector<Sample> samples;
+  samples.reserve(count);
+  for (int n = 0; n < count; ++n) samples.push_back(Draw(rng, near_clip));
+  return samples;
+}
 
-std::string IndexName(const CheckResult& c) {
-  if (c.name == "reward") return "reward";
-  if (c.worst_index < kObsDim) return "obs[" + std::to_string(c.worst_index) + "] " + kObsNames[c.worst_index];
-  return "action[" + std::to_string(c.worst_index - kObsDim) + "]";
+bool AllWithin(const std::vector<CheckResult>& checks) {
+  bool ok = true;
+  for (const auto& c : checks) ok = ok && (!c.judged || c.within == c.states);
+  return ok;
 }
 
 }  // namespace
 
+TaskStateSet StartStates(const WidowXReachOptions& task, uint64_t seed, int count) {
+  TaskStateSet set;
+  set.name = std::string("start states (") + StartModeName(task.start) + ", seed " + std::to_string(seed) +
+             ", episodes 0-" + std::to_string(count - 1) + ")";
+  set.starts = true;
+  WidowXReachBatch env(1, task);
+  SplitMix64 rng(seed ^ 0x57A27ULL);  // the actions tried; the starts come from the task's own streams
+  for (int k = 0; k < count; ++k) {
+    env.Reset(0, seed, static_cast<uint64_t>(k));
+    TaskState s;
+    std::copy(env.joints(0), env.joints(0) + kNumJoints, s.q.begin());
+    std::copy(env.goal(0), env.goal(0) + 3, s.goal.begin());
+    for (int a = 0; a < kActDim; ++a) s.action[a] = static_cast<float>(rng.Uniform(-2.5, 2.5));
+    set.states.push_back(s);
+  }
+  return set;
+}
+
+std::vector<int> VerifyBatchSizes(const VerifyOptions& options) {
+  std::vector<int> sizes = {1, 7, 13, std::clamp(options.run_batch, 1, kMaxVerifyBatch)};
+  std::sort(sizes.begin(), sizes.end());
+  sizes.erase(std::unique(sizes.begin(), sizes.end()), sizes.end());
+  return sizes;
+}
+
 VerifyReport VerifySymmetry(const std::string& label, const std::vector<const SymmetryTransform*>& chain,
-                            const VerifyOptions& options) {
+                            const VerifyOptions& options, const std::vector<TaskStateSet>& task_sets) {
   VerifyReport report;
   report.label = label;
   bool involution = !chain.empty();
@@ -176,53 +234,30 @@ VerifyReport VerifySymmetry(const std::string& label, const std::vector<const Sy
     report.state_dependent = report.state_dependent || t->state_dependent();
   }
   involution = involution && chain.size() == 1;  // a composition of involutions need not be one
-  report.interior = RunChecks(chain, options.states, false, options, involution);
-  report.near_clip = RunChecks(chain, options.clip_states, true, options, involution);
-  report.passed = true;
-  for (const auto& c : report.interior) report.passed = report.passed && c.within == c.states;
+  report.interior = RunChecks(chain, DrawSamples(options, false, options.states), true, false, options,
+                              involution);
+  report.interior.push_back(CheckBatchConsistency(chain, options));
+  if (options.clip_states > 0) {
+    report.near_clip = RunChecks(chain, DrawSamples(options, true, options.clip_states), false, false,
+                                 options, involution);
+  }
+  report.passed = AllWithin(report.interior);
+  for (const auto& set : task_sets) {
+    StateSetReport r;
+    r.name = set.name;
+    std::vector<Sample> away;
+    for (const auto& s : set.states) {
+      if (NearClip(s)) {
+        ++r.near_clip;
+      } else {
+        away.push_back(s);
+      }
+    }
+    r.checks = RunChecks(chain, away, true, set.starts, options, involution);
+    report.passed = report.passed && AllWithin(r.checks);
+    report.task_sets.push_back(std::move(r));
+  }
   return report;
-}
-
-std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
-  std::string out;
-  char line[512];
-  std::snprintf(line, sizeof(line), "%s: %s (tolerance %.1e%s)\n", r.label.c_str(), r.passed ? "PASS" : "FAIL",
-                options.tolerance, r.state_dependent ? ", state-dependent" : "");
-  out += line;
-  auto table = [&](const std::vector<CheckResult>& checks, const char* title) {
-    std::snprintf(line, sizeof(line), "  %-28s %-13s %-12s %s\n", title, "within tol", "max resid", "worst at");
-    out += line;
-    for (const auto& c : checks) {
-      std::snprintf(line, sizeof(line), "  %-28s %5d/%-7d %-12.3e %s\n", c.name.c_str(), c.within, c.states,
-                    c.max_residual, IndexName(c).c_str());
-      out += line;
-    }
-  };
-  table(r.interior, "interior states");
-  table(r.near_clip, "near the +-3.2 joint clip");
-  for (const auto& c : r.interior) {
-    if (c.name == "reward") continue;
-    std::string per;
-    for (std::size_t i = 0; i < c.per_index.size(); ++i) {
-      std::snprintf(line, sizeof(line), "%s%.1e", i ? " " : "", c.per_index[i]);
-      per += line;
-    }
-    out += "  per-index max residual, " + c.name + ": [" + per + "]\n";
-  }
-  if (!r.passed) {
-    for (const auto& c : r.interior) {
-      if (c.within == c.states) continue;
-      std::snprintf(line, sizeof(line),
-                    "  worst %s state: q = (%.4f, %.4f, %.4f, %.4f, %.4f), goal = (%.4f, %.4f, %.4f), "
-                    "action = (%.3f, %.3f, %.3f, %.3f, %.3f, %.3f): residual %.3e at %s\n",
-                    c.name.c_str(), c.worst_q[0], c.worst_q[1], c.worst_q[2], c.worst_q[3], c.worst_q[4],
-                    c.worst_goal[0], c.worst_goal[1], c.worst_goal[2], c.worst_action[0], c.worst_action[1],
-                    c.worst_action[2], c.worst_action[3], c.worst_action[4], c.worst_action[5],
-                    c.max_residual, IndexName(c).c_str());
-      out += line;
-    }
-  }
-  return out;
 }
 
 }  // namespace symx

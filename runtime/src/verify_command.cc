@@ -1,17 +1,66 @@
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
+#include <memory>
 #include <set>
 
 #include "symx/envs/widowx_spec.h"
 #include "symx/runtime/commands.h"
+#include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
+#include "symx/runtime/text_util.h"
 #include "symx/runtime/verifier.h"
 
 namespace symx {
+namespace {
 
-int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options) {
+// TODO(lead): set to true once SymmetrySet::Load (below) can hand out
+// transforms that run in the isolated plugin runner; until then --isolate is
+// refused rather than silently ignored.
+constexpr bool kIsolatedRunnerWired = false;
+
+// start states checked: those of the config's episodes, up to this many
+constexpr int kMaxStartStates = 10000;
+
+// The states the base policy of `path` visits in the first `episodes`
+// episodes of the config's task (every state before each step, with the
+// model's action there).
+TaskStateSet VisitedStates(const std::string& path, const EnvConfig& env, int episodes) {
+  const std::unique_ptr<ActorCriticModel> model = ActorCriticModel::Load(path, kObsDim, kActDim);
+  WidowXReachBatch sim(episodes, env.options);
+  sim.ResetAll(env.seed, 0);
+  std::vector<float> actions(static_cast<std::size_t>(episodes) * kActDim), rewards(episodes);
+  TaskStateSet set;
+  set.name = "visited by " + std::filesystem::path(path).filename().string() + " (" + std::to_string(episodes) +
+             " episodes)";
+  while (!sim.done(0)) {
+    model->Act(sim.observations(), episodes, actions.data());
+    for (int i = 0; i < episodes; ++i) {
+      TaskState s;
+      std::copy(sim.joints(i), sim.joints(i) + kNumJoints, s.q.begin());
+      std::copy(sim.goal(i), sim.goal(i) + 3, s.goal.begin());
+      std::copy(&actions[i * kActDim], &actions[(i + 1) * kActDim], s.action.begin());
+      set.states.push_back(s);
+    }
+    sim.Step(actions.data(), rewards.data());
+  }
+  return set;
+}
+
+}  // namespace
+
+int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& given) {
   try {
+    if (given.isolate && !kIsolatedRunnerWired) {
+      throw ConfigError("--isolate is not yet available in this build (the isolated plugin runner is not "
+                        "wired into verify); run without it");
+    }
     const RunConfig config = LoadRunConfig(config_path, ConfigUse::kPluginsOnly);
+    VerifyOptions options = given;
+    options.task = config.env.options;
+    options.run_batch = config.env.batch > 0 ? std::min(config.env.batch, config.env.episodes) : config.env.episodes;
+    // TODO(lead): with options.isolate, load the transforms through the isolated plugin runner here.
     const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
     // every declared plugin, then every composition the policies use
     std::vector<std::pair<std::string, std::vector<std::string>>> targets;
@@ -40,24 +89,39 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
       targets = picked;
     }
     if (targets.empty()) throw ConfigError(config_path + ": declares no plugins to verify");
+
+    // the states the task really visits: its starts, and a model's rollouts
+    std::vector<TaskStateSet> task_sets = {
+        StartStates(config.env.options, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
+    if (!options.model.empty()) task_sets.push_back(VisitedStates(options.model, config.env, options.model_episodes));
+
     int failed = 0;
+    std::vector<VerifyReport> reports;  // --json: printed together at the end
     for (const auto& [label, names] : targets) {
       std::vector<const SymmetryTransform*> chain;
       for (const auto& n : names) chain.push_back(&set.Get(n));
-      const VerifyReport report = VerifySymmetry(label, chain, options);
-      std::printf("%s\n", FormatReport(report, options).c_str());
+      const VerifyReport report = VerifySymmetry(label, chain, options, task_sets);
+      if (options.json) {
+        reports.push_back(report);
+      } else {
+        std::printf("%s\n", FormatReport(report, options).c_str());
+      }
       failed += !report.passed;
     }
-    std::fflush(stdout);
-    if (failed) {
-      std::fprintf(stderr, "symx verify: %d of %zu transforms are not symmetries of widowx_reach within %.1e\n",
-                   failed, targets.size(), options.tolerance);
-      return kExitNotASymmetry;
+    const int status = failed ? kExitNotASymmetry : 0;
+    if (options.json) {
+      std::printf("%s\n", VerifyJson(config_path, options, reports, status).c_str());
+    } else if (failed) {
+      std::printf("symx verify: %d of %zu transforms are not symmetries of widowx_reach within %.1e\n", failed,
+                  targets.size(), options.tolerance);
+    } else {
+      std::printf("symx verify: all %zu transforms are symmetries of widowx_reach on interior and start states%s\n",
+                  targets.size(), options.model.empty() ? "" : " and the model's visited states");
     }
-    std::printf("symx verify: all %zu transforms are symmetries of widowx_reach on interior states\n",
-                targets.size());
-    return 0;
+    std::fflush(stdout);
+    return status;
   } catch (const std::exception& e) {
+    std::fflush(stdout);
     std::fprintf(stderr, "symx verify: %s\n", e.what());
     return 1;
   }
