@@ -8,7 +8,9 @@ add_library(symx_envs STATIC
   src/mujoco_handlers.cc
   ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc)
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_envs PRIVATE mujoco::mujoco)
+# PUBLIC: widowx_reach.h hands out mjModel pointers, and the tests call MuJoCo
+# through CallMujoco on corrupted copies of the model.
+target_link_libraries(symx_envs PUBLIC mujoco::mujoco)
 target_compile_options(symx_envs PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_envs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

@@ -3,13 +3,17 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <set>
+#include <thread>
 #include <vector>
 
 #include "symx/envs/mujoco_handlers.h"
+#include "symx/envs/seeding.h"
 
 namespace symx {
 namespace {
@@ -125,6 +129,35 @@ TEST(WidowXReachBatch, ActionScalingAndBothClips) {
   for (int j = 0; j < kNumJoints; ++j) {
     EXPECT_DOUBLE_EQ(std::abs(env.joints(0)[j]), kJointLimit) << "joint " << j;
   }
+}
+
+TEST(WidowXReachBatch, NanActionIsAnErrorNamingSlotAndComponent) {
+  WidowXReachBatch env(3);
+  env.ResetAll(1, 0);
+  std::vector<float> actions(3 * kActDim, 0.5f), rewards(3);
+  actions[1 * kActDim + 2] = std::numeric_limits<float>::quiet_NaN();
+  try {
+    env.Step(actions.data(), rewards.data());
+    FAIL() << "expected BadActionError";
+  } catch (const BadActionError& e) {
+    EXPECT_EQ(e.env(), 1);
+    EXPECT_EQ(e.index(), 2);
+    EXPECT_THAT(e.what(), HasSubstr("env slot 1: action[2] is NaN"));
+  }
+  // checked before anything moved: no slot stepped, not even slot 0
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(env.step_count(i), 0) << i;
+  // the gripper component too, and StepOne
+  float one[kActDim] = {0, 0, 0, 0, 0, std::numeric_limits<float>::quiet_NaN()};
+  EXPECT_THROW(env.StepOne(2, one), BadActionError);
+  EXPECT_EQ(env.step_count(2), 0);
+  // +-inf are numbers: clipped to the bounds like any large action
+  WidowXReachBatch inf_env(1), two_env(1);
+  const float inf = std::numeric_limits<float>::infinity();
+  const float a_inf[kActDim] = {inf, -inf, inf, -inf, inf, 0.0f};
+  const float a_two[kActDim] = {2.0f, -2.0f, 2.0f, -2.0f, 2.0f, 0.0f};
+  inf_env.StepOne(0, a_inf);
+  two_env.StepOne(0, a_two);
+  for (int j = 0; j < kNumJoints; ++j) EXPECT_EQ(inf_env.joints(0)[j], two_env.joints(0)[j]);
 }
 
 TEST(WidowXReachBatch, RewardOnBothSidesOfOneMillimetre) {
@@ -268,6 +301,140 @@ TEST(WidowXReachBatch, RejectsBadOptions) {
   EXPECT_THROW(WidowXReachBatch(1, options), std::invalid_argument);
   EXPECT_EQ(ParseStartMode("random_base"), StartMode::kRandomBase);
   EXPECT_THROW(ParseStartMode("fix"), std::invalid_argument);
+}
+
+// ---- seeding: evaluation streams pinned, training streams apart ----
+
+TEST(Seeding, EvaluationStreamsAreExactlyAsPublished) {
+  // docs/envs.md's EpisodeStream; outside implementations reproduce these
+  SplitMix64 a = EpisodeStream(0, 0);
+  EXPECT_EQ(a.Next(), 0x271DA77974B3218EULL);
+  EXPECT_EQ(a.Next(), 0xDC6139453637766CULL);
+  SplitMix64 b = EpisodeStream(1000, 7);
+  EXPECT_EQ(b.Next(), 0x903FB7AB45A22A0CULL);
+  EXPECT_EQ(b.Next(), 0xC204B20AEAB92514ULL);
+  SplitMix64 c = EpisodeStream(3, 1ULL << 40);
+  EXPECT_EQ(c.Next(), 0xBB26877ED80A990AULL);
+  EXPECT_EQ(c.Next(), 0xDAAC803363156B62ULL);
+}
+
+TEST(Seeding, TrainingEpisodesAreNoEvaluationEpisodes) {
+  // no training episode of seeds 0-99 (episodes 0-199) is an evaluation
+  // episode of run seeds 0-1999 (episodes 0-199): compare their first draws
+  std::set<uint64_t> eval;
+  for (uint64_t s = 0; s < 2000; ++s) {
+    for (uint64_t k = 0; k < 200; ++k) eval.insert(EpisodeStream(s, k).Next());
+  }
+  for (uint64_t s = 0; s < 100; ++s) {
+    for (uint64_t k = 0; k < 200; ++k) {
+      ASSERT_EQ(eval.count(TrainingEpisodeStream(s, k).Next()), 0u) << "seed " << s << " episode " << k;
+    }
+  }
+  // and the env's two resets follow them
+  WidowXReachBatch env(2);
+  env.Reset(0, 5, 3);
+  env.ResetTraining(1, 5, 3);
+  SplitMix64 t = TrainingEpisodeStream(5, 3);
+  EXPECT_EQ(env.goal(1)[0], t.Uniform(kGoalLow[0], kGoalHigh[0]));
+  EXPECT_NE(env.goal(0)[0], env.goal(1)[0]);
+}
+
+// ---- MuJoCo errors: longjmp to the guard, then a C++ exception ----
+
+// A copy of the built-in model (its own, so that a test may corrupt it).
+struct ModelCopy {
+  mjModel* m = nullptr;
+  ModelCopy() {
+    struct Args {
+      const mjModel* src;
+      mjModel* out;
+    } args{WidowXModel::Load()->model(), nullptr};
+    CallMujoco("mj_copyModel", [](void* p) {
+      auto* a = static_cast<Args*>(p);
+      a->out = mj_copyModel(nullptr, a->src);
+    }, &args);
+    m = args.out;
+  }
+  ~ModelCopy() { mj_deleteModel(m); }
+};
+
+struct DataArgs {
+  const mjModel* m;
+  mjData* d;
+};
+void MakeData(void* p) {
+  auto* a = static_cast<DataArgs*>(p);
+  a->d = mj_makeData(a->m);
+}
+void Kinematics(void* p) {
+  auto* a = static_cast<DataArgs*>(p);
+  mj_kinematics(a->m, a->d);
+}
+
+TEST(MujocoErrors, AnErrorInsideMjKinematicsBecomesMujocoError) {
+  ModelCopy copy;
+  DataArgs args{copy.m, nullptr};
+  CallMujoco("mj_makeData", MakeData, &args);
+  ASSERT_NE(args.d, nullptr);
+  copy.m->jnt_type[0] = 99;  // MuJoCo: mju_error_i("Unknown joint type %d")
+  try {
+    CallMujoco("mj_kinematics", Kinematics, &args);
+    FAIL() << "expected MujocoError";
+  } catch (const MujocoError& e) {
+    EXPECT_STREQ(e.what(), "mj_kinematics: MuJoCo error: Unknown joint type 99");
+  }
+  // the guard is gone and the thread goes on: a good call works
+  copy.m->jnt_type[0] = mjJNT_HINGE;
+  CallMujoco("mj_kinematics", Kinematics, &args);
+  mj_deleteData(args.d);
+  // and the env's own calls still work
+  WidowXKinematics fk;
+  const double q[kNumJoints] = {0.0, 0.0, 0.0, 0.0, 0.0};
+  EXPECT_TRUE(std::isfinite(fk.EndEffector(q)[2]));
+}
+
+TEST(MujocoErrors, GuardsNestAndBelongToTheirThread) {
+  ModelCopy copy;
+  DataArgs args{copy.m, nullptr};
+  CallMujoco("mj_makeData", MakeData, &args);
+  copy.m->jnt_type[0] = 77;
+  struct Outer {
+    DataArgs* inner;
+    bool caught;
+  } outer{&args, false};
+  // an error in an inner guard goes to the inner guard, and the outer call goes on
+  CallMujoco("outer", [](void* p) {
+    auto* o = static_cast<Outer*>(p);
+    try {
+      CallMujoco("inner", Kinematics, o->inner);
+    } catch (const MujocoError&) {
+      o->caught = true;
+    }
+  }, &outer);
+  EXPECT_TRUE(outer.caught);
+  // another thread's error is that thread's
+  std::string other;
+  std::thread t([&] {
+    try {
+      CallMujoco("thread", Kinematics, &args);
+    } catch (const MujocoError& e) {
+      other = e.what();
+    }
+  });
+  t.join();
+  EXPECT_THAT(other, HasSubstr("thread: MuJoCo error: Unknown joint type 77"));
+  mj_deleteData(args.d);
+}
+
+TEST(MujocoErrorsDeathTest, AnErrorOutsideAnyGuardIsOneLineAndExit1) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  EXPECT_EXIT(
+      {
+        InstallMujocoHandlers();
+        mju_error("bad thing\nsecond line");
+      },
+      ::testing::ExitedWithCode(1),
+      "^symx: fatal MuJoCo error outside a guarded call: bad thing second line\n$");
 }
 
 }  // namespace

@@ -19,6 +19,32 @@ extern const char kWidowXMjcf[];
 namespace {
 
 constexpr const char* kBuiltinName = "widowx.xml";
+
+// The MuJoCo calls made here, each run through CallMujoco (plain data only
+// between the guard and MuJoCo).
+struct VfsFileCall {
+  mjVFS* vfs;
+  const char* name;
+  int size;
+  int result;
+};
+void MakeVfsFile(void* p) {
+  auto* c = static_cast<VfsFileCall*>(p);
+  c->result = mj_makeEmptyFileVFS(c->vfs, c->name, c->size);
+}
+
+struct DataCall {
+  const mjModel* model;
+  mjData* data;
+};
+void MakeData(void* p) {
+  auto* c = static_cast<DataCall*>(p);
+  c->data = mj_makeData(c->model);
+}
+void Kinematics(void* p) {
+  auto* c = static_cast<DataCall*>(p);
+  mj_kinematics(c->model, c->data);
+}
 constexpr const char* kJointNames[kNumJoints] = {"joint_1", "joint_2", "joint_3", "joint_4",
                                                  "joint_5"};
 
@@ -29,12 +55,25 @@ mjModel* CompileMjcf(const std::string& path) {
     // the built-in MJCF goes through MuJoCo's virtual file system
     mjVFS vfs;
     mj_defaultVFS(&vfs);
-    const int size = static_cast<int>(std::strlen(kWidowXMjcf));
-    if (mj_makeEmptyFileVFS(&vfs, kBuiltinName, size) != 0) {
+    VfsFileCall call{&vfs, kBuiltinName, static_cast<int>(std::strlen(kWidowXMjcf)), 0};
+    try {
+      CallMujoco("built-in widowx.xml", MakeVfsFile, &call);
+    } catch (...) {
+      mj_deleteVFS(&vfs);
+      throw;
+    }
+    const int size = call.size;
+    if (call.result != 0) {
+      mj_deleteVFS(&vfs);
       throw MujocoError("built-in widowx.xml: cannot create MuJoCo VFS entry");
     }
     const int index = mj_findFileVFS(&vfs, kBuiltinName);
     std::memcpy(vfs.filedata[index], kWidowXMjcf, size);
+    // mj_loadXML is not guarded: MuJoCo runs it in C++ frames (a lock on its
+    // global model, strings) that a longjmp must not skip. It reports model
+    // errors by returning NULL with a message, and catches mju_error inside
+    // its compiler with its own thread-local handler; only its parser's
+    // out-of-memory paths reach ours, which then print one line and exit.
     model = mj_loadXML(kBuiltinName, &vfs, error, sizeof(error));
     mj_deleteVFS(&vfs);
   } else {
@@ -85,14 +124,22 @@ std::shared_ptr<const WidowXModel> WidowXModel::Load(const std::string& mjcf_pat
 WidowXModel::~WidowXModel() { mj_deleteModel(model_); }
 
 WidowXKinematics::WidowXKinematics(std::shared_ptr<const WidowXModel> model)
-    : model_(std::move(model)), data_(mj_makeData(model_->model())) {}
+    : model_(std::move(model)) {
+  DataCall call{model_->model(), nullptr};
+  CallMujoco("mj_makeData", MakeData, &call);
+  if (call.data == nullptr) {
+    throw MujocoError("mj_makeData: MuJoCo could not make the model's data (sizes too large)");
+  }
+  data_ = call.data;
+}
 
 WidowXKinematics::~WidowXKinematics() { mj_deleteData(data_); }
 
 std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
   const mjModel* m = model_->model();
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
-  mj_kinematics(m, data_);
+  DataCall call{m, data_};
+  CallMujoco("mj_kinematics", Kinematics, &call);
   const double* site = data_->site_xpos + 3 * model_->ee_site();
   return {site[0], site[1], site[2]};
 }
@@ -117,8 +164,24 @@ WidowXReachBatch::WidowXReachBatch(int num_envs, WidowXReachOptions options)
   ResetAll(0, 0);
 }
 
+BadActionError::BadActionError(int env, int index)
+    : std::invalid_argument("env slot " + std::to_string(env) + ": action[" +
+                            std::to_string(index) +
+                            "] is NaN (expected a number; the env clips actions to [-2, 2])"),
+      env_(env),
+      index_(index) {}
+
 void WidowXReachBatch::Reset(int env, uint64_t seed, uint64_t episode) {
   SplitMix64 stream = EpisodeStream(seed, episode);
+  ResetFrom(env, stream);
+}
+
+void WidowXReachBatch::ResetTraining(int env, uint64_t seed, uint64_t episode) {
+  SplitMix64 stream = TrainingEpisodeStream(seed, episode);
+  ResetFrom(env, stream);
+}
+
+void WidowXReachBatch::ResetFrom(int env, SplitMix64& stream) {
   double goal[3];
   for (int k = 0; k < 3; ++k) goal[k] = stream.Uniform(kGoalLow[k], kGoalHigh[k]);
   double q[kNumJoints];
@@ -160,15 +223,26 @@ void WidowXReachBatch::UpdateKinematics(int env) {
   distance_[env] = std::sqrt(d2);
 }
 
-float WidowXReachBatch::StepOne(int env, const float* action) {
+void WidowXReachBatch::CheckAction(int env, const float* action) const {
   if (done(env)) {
     throw std::logic_error("WidowXReachBatch::Step: episode of env " + std::to_string(env) +
                            " is over; Reset it first");
   }
+  // a NaN would otherwise have to become some number: refuse it instead
+  for (int j = 0; j < kActDim; ++j) {
+    if (std::isnan(action[j])) throw BadActionError(env, j);
+  }
+}
+
+float WidowXReachBatch::StepOne(int env, const float* action) {
+  CheckAction(env, action);
+  return StepChecked(env, action);
+}
+
+float WidowXReachBatch::StepChecked(int env, const float* action) {
   double* q = q_.data() + env * kNumJoints;
   for (int j = 0; j < kNumJoints; ++j) {
-    // NaN actions are treated as 0 rather than poisoning the state
-    const float a = std::isnan(action[j]) ? 0.0f : std::clamp(action[j], kActionLow, kActionHigh);
+    const float a = std::clamp(action[j], kActionLow, kActionHigh);
     q[j] = std::clamp(q[j] + static_cast<double>(a) * kActionScale[j], -kJointLimit, kJointLimit);
   }
   ++steps_[env];
@@ -177,7 +251,8 @@ float WidowXReachBatch::StepOne(int env, const float* action) {
 }
 
 void WidowXReachBatch::Step(const float* actions, float* rewards) {
-  for (int i = 0; i < num_envs_; ++i) rewards[i] = StepOne(i, actions + i * kActDim);
+  for (int i = 0; i < num_envs_; ++i) CheckAction(i, actions + i * kActDim);
+  for (int i = 0; i < num_envs_; ++i) rewards[i] = StepChecked(i, actions + i * kActDim);
 }
 
 StartMode ParseStartMode(const std::string& name) {

@@ -1,5 +1,6 @@
 // Per-episode random streams: episode k of seed s draws from a generator that
 // depends on (s, k) only, so results do not depend on batch size or order.
+// Evaluation (symx run) and training (symx train) have separate streams.
 #pragma once
 
 #include <cstdint>
@@ -25,10 +26,25 @@ class SplitMix64 {
   uint64_t state_;
 };
 
-// The stream of episode `episode` of run seed `seed`.
+// The stream of episode `episode` of run seed `seed` (evaluation: symx run).
+// Outside implementations reproduce it episode for episode: keep it as it is.
 inline SplitMix64 EpisodeStream(uint64_t seed, uint64_t episode) {
   SplitMix64 mix(seed ^ 0x5851F42D4C957F2DULL);
   return SplitMix64(mix.Next() ^ (episode * 0xD1342543DE82EF95ULL + 0x2545F4914F6CDD1DULL));
+}
+
+// Domain tag of the training streams ("symxtrai" in ASCII).
+inline constexpr uint64_t kTrainingStreamTag = 0x73796D7874726169ULL;
+
+// The stream of training episode `episode` of model seed `seed` (symx train):
+// the evaluation stream of a seed hashed from (tag, seed). No small run seed
+// gives these episodes, so a model is never evaluated on its own training
+// episodes by accident (before trainer 2.0.0, training seed s trained on
+// exactly the episodes of run seed s).
+inline SplitMix64 TrainingEpisodeStream(uint64_t seed, uint64_t episode) {
+  SplitMix64 domain(seed ^ kTrainingStreamTag);
+  domain.Next();
+  return EpisodeStream(domain.Next(), episode);
 }
 
 }  // namespace symx

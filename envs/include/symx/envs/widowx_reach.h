@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,21 @@ struct mjModel_;
 struct mjData_;
 
 namespace symx {
+
+class SplitMix64;
+
+// A NaN action component: slot `env`, component `index` (0..kActDim-1). The
+// env rejects it rather than guessing; callers add which model or policy and
+// which step produced it.
+class BadActionError : public std::invalid_argument {
+ public:
+  BadActionError(int env, int index);
+  int env() const { return env_; }
+  int index() const { return index_; }
+
+ private:
+  int env_, index_;
+};
 
 enum class StartMode { kFixed, kRandomBase };
 
@@ -78,14 +94,19 @@ class WidowXReachBatch {
   // for random_base, q1) come from a stream that depends on (seed, episode)
   // only, whatever the batch size.
   void Reset(int env, uint64_t seed, uint64_t episode);
+  // Starts training episode `episode` of model seed `seed` (symx train): from
+  // TrainingEpisodeStream, apart from every evaluation stream of Reset.
+  void ResetTraining(int env, uint64_t seed, uint64_t episode);
   // Slot i starts episode first_episode + i.
   void ResetAll(uint64_t seed, uint64_t first_episode);
   // Puts slot `env` into a given state (5 joint angles, goal xyz), step count 0.
   void SetState(int env, const double* q, const double* goal);
 
   // Applies one action (kActDim floats) per slot, all slots at once; writes one
-  // reward per slot. Actions are clipped to [-2, 2], scaled, and the joints
-  // clipped to +-3.2 rad. Throws std::logic_error if a slot's episode is over.
+  // reward per slot. Actions are clipped to [-2, 2] (+-inf to the bounds),
+  // scaled, and the joints clipped to +-3.2 rad. Every slot is checked before
+  // any moves: throws BadActionError for a NaN component and std::logic_error
+  // if a slot's episode is over, and then no slot has stepped.
   void Step(const float* actions, float* rewards);
   // The same for a single slot.
   float StepOne(int env, const float* action);
@@ -100,6 +121,9 @@ class WidowXReachBatch {
   const double* end_effector(int env) const { return ee_.data() + env * 3; }
 
  private:
+  void ResetFrom(int env, SplitMix64& stream);
+  void CheckAction(int env, const float* action) const;
+  float StepChecked(int env, const float* action);
   void UpdateKinematics(int env);
 
   int num_envs_;
