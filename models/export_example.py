@@ -17,7 +17,7 @@ import sys
 try:
     import torch
     from torch import nn
-except ImportError as e:  # the symx test skips on exit status 77
+except ImportError as e:  # 77: the symx test fails, saying python3-torch is missing
     print(f"export_example.py: {e}", file=sys.stderr)
     sys.exit(77)
 

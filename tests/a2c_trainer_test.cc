@@ -1,6 +1,8 @@
 // The A2C trainer (models/): learning, determinism, ensemble = alone, export
 // through the runtime's loader, the train command's config errors and files,
 // and the Python exporter example. Real environment, real files, short runs.
+#include <pthread.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -19,6 +21,7 @@
 #include "symx/envs/seeding.h"
 #include "symx/envs/widowx_reach.h"
 #include "symx/models/a2c.h"
+#include "symx/models/sidecar_json.h"
 #include "symx/models/train_command.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/model.h"
@@ -242,6 +245,14 @@ TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
       {"bad seeds", "task: widowx_reach\nstart: fixed\nseeds: {first: 0, count: 0}\nsteps: 40\noutput: out\n",
        "count"},
       {"syntax error", "task: widowx_reach\nstart: [fixed\n", "train.yaml"},
+      {"seeds wrap past 2^64",
+       "task: widowx_reach\nstart: fixed\nseeds: {first: 18446744073709551615, count: 2}\nsteps: 40\n"
+       "output: out\n",
+       "seeds.first 18446744073709551615 with seeds.count 2 runs past the largest seed"},
+      {"max_grad_norm 0",
+       "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\n"
+       "hyperparameters: {max_grad_norm: 0}\n",
+       "max_grad_norm: expected a norm > 0, got 0 (omit the key"},
       {"bad range",
        "task: widowx_reach\nstart: random_base\nbase_range: [1, -1]\nseeds: [0]\nsteps: 40\noutput: out\n",
        "base_range"},
@@ -261,7 +272,14 @@ TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
   EXPECT_THAT(::testing::internal::GetCapturedStderr(), HasSubstr("/nonexistent/train.yaml"));
 }
 
-// Runs a Python command; its exit status (77: the script lacks torch), -1 if it did not run.
+// These checks need /usr/bin/python3 with torch and numpy; without them they fail (a skipped
+// faithfulness check would pass unnoticed).
+constexpr const char* kNoTorch =
+    "/usr/bin/python3 or its torch/numpy is missing: install python3-torch python3-numpy "
+    "(scripts/setup.sh does)";
+
+// Runs a Python command; its exit status (77: no python3, or the script lacks torch), -1 if it
+// did not run.
 int RunPython(const std::string& cmd) {
   if (::access("/usr/bin/python3", X_OK) != 0) return 77;
   const int rc = std::system(cmd.c_str());
@@ -296,7 +314,7 @@ TEST_F(A2CTest, MatchesThePlainPyTorchSb3Reference) {
                             std::to_string(updates) + " " + dir + "/initial.bin " + dir +
                             "/final.bin " + StartModeName(start);
     const int status = RunPython(cmd);
-    if (status == 77) GTEST_SKIP() << "/usr/bin/python3 has no torch or numpy";
+    ASSERT_NE(status, 77) << kNoTorch;
     EXPECT_EQ(status, 0) << cmd;
   }
 }
@@ -306,7 +324,7 @@ TEST_F(A2CTest, PythonExporterExampleLoads) {
   const std::string cmd = std::string("/usr/bin/python3 ") + SYMX_SOURCE_DIR +
                           "/models/export_example.py " + out + " > /dev/null";
   const int status = RunPython(cmd);
-  if (status == 77) GTEST_SKIP() << "/usr/bin/python3 has no torch";
+  ASSERT_NE(status, 77) << kNoTorch;
   ASSERT_EQ(status, 0) << cmd;
   auto model = ActorCriticModel::Load(out, kObsDim, kActDim);
   const std::vector<float> obs = SomeObservations(4, 1);
@@ -315,6 +333,171 @@ TEST_F(A2CTest, PythonExporterExampleLoads) {
   model->Act(obs.data(), 4, a.data());
   for (float x : v) EXPECT_TRUE(std::isfinite(x));
   for (float x : a) EXPECT_TRUE(std::isfinite(x));
+}
+
+// ---- reliability: divergence, resume, paths, threads, streams ----
+
+A2CHyperParams DivergingHyperParams() {
+  // an entropy bonus this large drives log_std up by ~10 per update: std overflows in ~10
+  A2CHyperParams hp;
+  hp.ent_coef = 1e6;
+  hp.learning_rate = 1.0;
+  return hp;
+}
+
+TEST_F(A2CTest, DivergedTrainingIsAnErrorNamingTheSeed) {
+  A2CEnsemble ens({2, 5}, DivergingHyperParams(), WidowXReachOptions{});
+  try {
+    ens.Train(200);
+    FAIL() << "expected the training to diverge";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr("seed 2: training diverged at update "));
+    EXPECT_THAT(e.what(), HasSubstr("try a smaller learning_rate"));
+  }
+  EXPECT_LT(ens.updates(), 200);
+  // through the command: one line, exit 1, no model file
+  const std::string dir = TempFolder("diverge");
+  auto [rc, err] = RunOn(dir,
+                         "task: widowx_reach\nstart: fixed\nseeds: [3]\nsteps: 8000\noutput: out\n"
+                         "hyperparameters: {ent_coef: 1000000, learning_rate: 1.0}\n");
+  EXPECT_EQ(rc, 1);
+  EXPECT_THAT(err, HasSubstr("training failed: seed 3: training diverged at update"));
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_FALSE(fs::exists(dir + "/out/a2c_seed003.pt"));
+  EXPECT_FALSE(fs::exists(dir + "/out/a2c_seed003.json"));
+}
+
+TEST_F(A2CTest, MaxGradNormMustBePositive) {
+  A2CHyperParams hp;
+  hp.max_grad_norm = 0.0;
+  EXPECT_THROW(A2CEnsemble({0}, hp, WidowXReachOptions{}), std::invalid_argument);
+}
+
+TEST(SidecarJson, TopLevelStringsOnlyAndStrict) {
+  const auto f = JsonTopLevelStrings(
+      "{\"a\": \"x\\\"y\\u00e9\", \"n\": [1, -2.5e3, {\"run_key\": \"inner\"}], \"t\": true,\n"
+      " \"o\": {\"k\": null}, \"run_key\": \"top\"}\n");
+  EXPECT_EQ(f.size(), 2u);
+  EXPECT_EQ(f.at("a"), "x\"y\xc3\xa9");
+  EXPECT_EQ(f.at("run_key"), "top");
+  for (const char* bad : {"", "{", "{\"a\": \"b\"", "{\"a\": \"b\"} x", "{\"a\": 01}", "[1]",
+                          "{\"a\": \"b\", \"a\": \"c\"}", "{\"a\": tru}", "{\"a\": \"\\x\"}",
+                          "{\"a\": \"b\",}"}) {
+    EXPECT_THROW(JsonTopLevelStrings(bad), std::invalid_argument) << bad;
+  }
+  EXPECT_THROW(JsonTopLevelStrings("{\"a\": " + std::string(100, '[') + std::string(100, ']') + "}"),
+               std::invalid_argument);
+}
+
+const char* kOneSeedConfig =
+    "task: widowx_reach\nstart: fixed\nseeds: [4]\nsteps: 400\noutput: out\neval_episodes: 2\n";
+
+TEST_F(A2CTest, ResumeReadsTheSidecarsRunKeyField) {
+  const std::string dir = TempFolder("resume");
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(RunOn(dir, kOneSeedConfig).first, 0);
+  ::testing::internal::GetCapturedStdout();
+  const std::string json_path = dir + "/out/a2c_seed004.json";
+  const std::string good = ReadFile(json_path);
+  const std::string key = JsonTopLevelStrings(good).at("run_key");
+
+  auto rerun_trains = [&](const std::string& sidecar) {
+    WriteFileAtomically(json_path, sidecar);
+    ::testing::internal::CaptureStdout();
+    const int rc = RunOn(dir, kOneSeedConfig).first;
+    const std::string out = ::testing::internal::GetCapturedStdout();
+    EXPECT_EQ(rc, 0);
+    return out.find("already trained") == std::string::npos;
+  };
+  // the same file: kept
+  EXPECT_FALSE(rerun_trains(good));
+  // truncated after the run_key (a torn write by some other tool): trained again, made whole
+  const size_t cut = good.find("\"run_key\"");
+  ASSERT_NE(cut, std::string::npos);
+  EXPECT_TRUE(rerun_trains(good.substr(0, good.find('\n', cut))));
+  EXPECT_EQ(JsonTopLevelStrings(ReadFile(json_path)).at("run_key"), key);
+  // the key only inside another field, the top-level run_key another: trained again
+  std::string other = good;
+  other.replace(other.find(key), key.size(), "0000000000000000");
+  other.insert(1, "\n  \"previous\": {\"run_key\": \"" + key + "\"},");
+  EXPECT_TRUE(rerun_trains(other));
+}
+
+TEST_F(A2CTest, SidecarRecordsTheConfigRelativeToTheModelFolder) {
+  const std::string dir = TempFolder("relative");
+  ::testing::internal::CaptureStdout();
+  ASSERT_EQ(RunOn(dir, kOneSeedConfig).first, 0);
+  ::testing::internal::GetCapturedStdout();
+  const auto fields = JsonTopLevelStrings(ReadFile(dir + "/out/a2c_seed004.json"));
+  EXPECT_EQ(fields.at("config"), "../train.yaml");
+  EXPECT_EQ(fields.at("trainer_version"), "2.0.0");
+}
+
+// Shipped files hold no path of the machine that made them.
+TEST(ShippedModels, HoldNoAbsolutePaths) {
+  int sidecars = 0;
+  for (const auto& entry : fs::recursive_directory_iterator(std::string(SYMX_SOURCE_DIR) + "/models")) {
+    if (!entry.is_regular_file()) continue;
+    const std::string path = entry.path().string();
+    const std::string text = ReadFile(path);
+    EXPECT_EQ(text.find("/work/"), std::string::npos) << path;
+    EXPECT_EQ(text.find("/home/"), std::string::npos) << path;
+    if (entry.path().extension() == ".json") {
+      const auto fields = JsonTopLevelStrings(text);
+      ASSERT_EQ(fields.count("config"), 1u) << path;
+      const std::string config = fields.at("config");
+      EXPECT_FALSE(config.empty() || config[0] == '/') << path << ": " << config;
+      EXPECT_TRUE(fs::is_regular_file(entry.path().parent_path() / config)) << path << ": " << config;
+      ++sidecars;
+    }
+  }
+  EXPECT_EQ(sidecars, 200);
+}
+
+// In a death test's child: room in the address space for one 512 MB thread stack, not two.
+void TrainWithRoomForOneThread(const std::string& path) {
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_attr_setstacksize(&attr, size_t{512} << 20);
+  pthread_setattr_default_np(&attr);
+  long pages = 0;
+  std::ifstream("/proc/self/statm") >> pages;
+  const rlim_t now = static_cast<rlim_t>(pages) * ::sysconf(_SC_PAGESIZE);
+  const rlimit limit{now + (rlim_t{800} << 20), now + (rlim_t{800} << 20)};
+  ::setrlimit(RLIMIT_AS, &limit);
+  const int rc = RunTrainCommand(path, false);
+  std::_Exit(rc == 1 ? 42 : 43);
+}
+
+// A thread that cannot be created: the started ones are joined and one line says why (before,
+// the std::thread vector was destroyed with a running thread: std::terminate, exit 134).
+TEST_F(A2CTest, ThreadCreationFailureIsOneLineNotTerminate) {
+  GTEST_FLAG_SET(death_test_style, "threadsafe");
+  const std::string dir = TempFolder("threads");
+  const std::string path = WriteConfig(
+      dir, "task: widowx_reach\nstart: fixed\nseeds: [0, 1]\nsteps: 400\nensemble: 1\nthreads: 2\n"
+           "output: out\neval_episodes: 1\n");
+  EXPECT_EXIT(TrainWithRoomForOneThread(path),
+      ::testing::ExitedWithCode(42), "threads: cannot start training thread 2 of 2 \\(.*\\); lower threads");
+}
+
+// Training episodes come from the training streams, not from `symx run`'s: the observation
+// statistics after the reset batch are the mean of the training episodes' first observations.
+TEST_F(A2CTest, TrainsOnItsOwnEpisodeStreams) {
+  A2CEnsemble ens({0}, A2CHyperParams{}, WidowXReachOptions{});
+  const std::vector<double> stats = ens.ObsStatistics(0);
+  const int n = A2CHyperParams{}.n_envs;
+  WidowXReachBatch train(n), eval(n);
+  double train_mean = 0.0, eval_mean = 0.0;
+  for (int k = 0; k < n; ++k) {
+    train.ResetTraining(k, 0, k);
+    eval.Reset(k, 0, k);
+    train_mean += train.observation(k)[kObsGoal] / n;
+    eval_mean += eval.observation(k)[kObsGoal] / n;
+  }
+  const double count = n + 1e-4;  // RunningMeanStd starts at count 1e-4, mean 0
+  EXPECT_NEAR(stats[kObsGoal], train_mean * n / count, 1e-6);
+  EXPECT_GT(std::abs(stats[kObsGoal] - eval_mean * n / count), 1e-3);
 }
 
 }  // namespace

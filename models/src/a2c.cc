@@ -250,7 +250,7 @@ struct A2CEnsemble::Impl {
   // VecNormalize.reset(): every env starts, obs_rms sees the reset batch.
   void ResetAllEnvs() {
     for (int m = 0; m < M; ++m) {
-      for (int e = 0; e < E; ++e) env->Reset(Slot(m, e), seeds[m], next_episode[m]++);
+      for (int e = 0; e < E; ++e) env->ResetTraining(Slot(m, e), seeds[m], next_episode[m]++);
     }
     const float* obs = env->observations();
     for (int m = 0; m < M; ++m) {
@@ -304,6 +304,7 @@ struct A2CEnsemble::Impl {
           float* clipped = env_actions.data() + Slot(m, e) * kActDim;
           for (int j = 0; j < kActDim; ++j) {
             a[j] = mean[j] + stddev[m * kActDim + j] * static_cast<float>(noise[m].Next());
+            if (!std::isfinite(a[j])) Diverged(m, "a sampled action is not finite");
             clipped[j] = std::clamp(a[j], kActionLow, kActionHigh);
           }
         }
@@ -326,7 +327,7 @@ struct A2CEnsemble::Impl {
           records[m].push_back({static_cast<float>(ep_return[s]), static_cast<float>(ep_min_dist[s])});
           ep_return[s] = 0.0;
           ep_min_dist[s] = 1e30;
-          env->Reset(s, seeds[m], next_episode[m]++);
+          env->ResetTraining(s, seeds[m], next_episode[m]++);
         }
       }
 
@@ -435,17 +436,30 @@ struct A2CEnsemble::Impl {
     BackwardInto(pc, gc, X, H1c, H2c, dV);
 
     // clip_grad_norm_(max_grad_norm) per model, then RMSprop
-    if (hp.max_grad_norm > 0) {
-      at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_();
-      at::Tensor coef = at::clamp_max(norm.add_(1e-6).reciprocal_().mul_(hp.max_grad_norm), 1.0);
-      grads.mul_(coef);
-    }
+    at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_();
+    at::Tensor coef = at::clamp_max(norm.add_(1e-6).reciprocal_().mul_(hp.max_grad_norm), 1.0);
+    grads.mul_(coef);
     square_avg.mul_(hp.rms_alpha).addcmul_(grads, grads, 1.0 - hp.rms_alpha);
     params.addcdiv_(grads, square_avg.sqrt().add_(hp.rms_eps), -hp.learning_rate);
     ++update_count;
   }
 
   at::Tensor ModelRow(int m) const { return params.narrow(0, m, 1); }
+
+  [[noreturn]] void Diverged(int m, const char* what) const {
+    throw std::runtime_error("seed " + std::to_string(seeds[m]) + ": training diverged at update " +
+                             std::to_string(update_count + 1) + " (" + what +
+                             "); try a smaller learning_rate or max_grad_norm");
+  }
+
+  // Every model's parameters are finite (else Diverged names the first that is not).
+  void CheckFinite() const {
+    at::Tensor ok = at::isfinite(params).all(1).contiguous();
+    const bool* okd = ok.data_ptr<bool>();
+    for (int m = 0; m < M; ++m) {
+      if (!okd[m]) Diverged(m, "a parameter is not finite");
+    }
+  }
 
   void CheckModel(int m) const {
     if (m < 0 || m >= M) {
@@ -461,6 +475,9 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
   if (seeds.empty()) throw std::invalid_argument("A2CEnsemble: no seeds");
   if (hp.n_envs < 1 || hp.n_steps < 1 || hp.hidden < 1) {
     throw std::invalid_argument("A2CEnsemble: n_envs, n_steps and hidden must be >= 1");
+  }
+  if (!(hp.max_grad_norm > 0)) {
+    throw std::invalid_argument("A2CEnsemble: max_grad_norm must be > 0 (a large value disables clipping)");
   }
   c10::InferenceMode guard;
   Impl& s = *impl_;
@@ -531,6 +548,8 @@ void A2CEnsemble::Train(int64_t updates, const std::function<void(int64_t)>& pro
     impl_->CollectAndTrain();
     if (progress) progress(u + 1);
   }
+  // the last update's parameters are not sampled from before the export
+  if (updates > 0) impl_->CheckFinite();
 }
 
 int A2CEnsemble::num_models() const { return impl_->M; }
@@ -612,8 +631,9 @@ std::vector<double> A2CEnsemble::Evaluate(int episodes, double radius,
   c10::InferenceMode guard;
   const int B = episodes;
   WidowXReachBatch env(s.M * B, s.env_options);
+  s.CheckFinite();
   for (int m = 0; m < s.M; ++m) {
-    for (int k = 0; k < B; ++k) env.Reset(m * B + k, s.seeds[m], kEvalEpisodeBase + k);
+    for (int k = 0; k < B; ++k) env.ResetTraining(m * B + k, s.seeds[m], kEvalEpisodeBase + k);
   }
   std::vector<float> x(static_cast<size_t>(s.M) * B * kObsDim), actions(static_cast<size_t>(s.M) * B * kActDim),
       rewards(static_cast<size_t>(s.M) * B);

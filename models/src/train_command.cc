@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <mutex>
 #include <optional>
 #include <stdexcept>
@@ -20,6 +21,7 @@
 #include <vector>
 
 #include "symx/models/a2c.h"
+#include "symx/models/sidecar_json.h"
 #include "symx/models/trainer_version.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/paths.h"
@@ -99,6 +101,14 @@ TrainConfig ParseConfig(const std::string& path) {
     const uint64_t first = s.Get<uint64_t>("first", 0);
     const int64_t count = s.Get<int64_t>("count");
     if (count < 1 || count > 100000) s.Child("count").Fail("expected a count from 1 to 100000");
+    // seeds are uint64: first + count - 1 must not wrap past 2^64 - 1 to 0
+    constexpr uint64_t kMaxSeed = std::numeric_limits<uint64_t>::max();
+    if (first > kMaxSeed - static_cast<uint64_t>(count - 1)) {
+      s.Child("count").Fail(fmt::format(
+          "seeds.first {} with seeds.count {} runs past the largest seed {} (expected "
+          "seeds.first + seeds.count - 1 <= {})",
+          first, count, kMaxSeed, kMaxSeed));
+    }
     for (int64_t i = 0; i < count; ++i) c.seeds.push_back(first + static_cast<uint64_t>(i));
   } else {
     c.seeds = seeds.AsList<uint64_t>();
@@ -140,7 +150,13 @@ TrainConfig ParseConfig(const std::string& path) {
     p.vf_coef = GetChecked<double>(h, "vf_coef", p.vf_coef, 0.0, 1e6, "a coefficient >= 0");
     p.ent_coef = GetChecked<double>(h, "ent_coef", p.ent_coef, -1e6, 1e6, "a finite coefficient");
     p.max_grad_norm = GetChecked<double>(h, "max_grad_norm", p.max_grad_norm, 0.0, 1e12,
-                                         "a norm >= 0 (0: no clipping)");
+                                         "a norm in (0, 1e12]");
+    // 0 used to mean "no clipping" silently; SB3 has no such convention
+    if (p.max_grad_norm == 0.0) {
+      h.Child("max_grad_norm")
+          .Fail("expected a norm > 0, got 0 (omit the key for the default 0.5, or use a large "
+                "value such as 1e12 to effectively disable clipping)");
+    }
     p.rms_alpha = GetChecked<double>(h, "rms_alpha", p.rms_alpha, 0.0, 1.0, "a value in [0, 1]");
     p.rms_eps = GetChecked<double>(h, "rms_eps", p.rms_eps, 1e-20, 1.0, "a value in (0, 1]");
     p.hidden = GetChecked<int>(h, "hidden", p.hidden, 1, 4096, "a layer width from 1 to 4096");
@@ -223,6 +239,30 @@ struct Chunk {
 
 class Stop : public std::exception {};
 
+// Whether the sidecar `json` records a model trained with `run_key`: its
+// top-level "run_key" field, read by a strict JSON reader (a truncated or
+// hand-edited file does not count, and neither does the key elsewhere).
+bool SidecarHasRunKey(const fs::path& json, const std::string& run_key) {
+  try {
+    const auto fields = JsonTopLevelStrings(ReadFile(json.string()));
+    const auto it = fields.find("run_key");
+    return it != fields.end() && it->second == run_key;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// The config as the sidecar records it: relative to the model folder, so that
+// shipped files hold no path of the machine that trained them.
+std::string ConfigForSidecar(const TrainConfig& c) {
+  std::error_code ec;
+  const fs::path config = fs::weakly_canonical(fs::absolute(c.file), ec);
+  const fs::path folder = fs::weakly_canonical(fs::absolute(c.output), ec);
+  fs::path rel = ec ? fs::path() : config.lexically_relative(folder);
+  if (rel.empty()) rel = fs::path(c.file).filename();  // other root: the name alone
+  return rel.generic_string();
+}
+
 
 }  // namespace
 
@@ -256,12 +296,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     const fs::path pt = fs::path(c.output) / (ModelStem(seed) + ".pt");
     bool done = false;
     if (!c.overwrite && fs::is_regular_file(json, ec) && fs::is_regular_file(pt, ec)) {
-      try {
-        done = ReadFile(json.string()).find("\"run_key\": " + JsonString(run_key)) !=
-               std::string::npos;
-      } catch (const std::exception&) {
-        done = false;
-      }
+      done = SidecarHasRunKey(json, run_key);
     }
     if (done) {
       ++skipped;
@@ -339,7 +374,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
               "  \"base_range\": [{}, {}],\n  \"steps\": {},\n  \"episodes\": {},\n"
               "  \"train_success_50mm_last100\": {:.4f},\n  \"train_mean_return_last100\": {:.4f},\n"
               "  \"eval_episodes\": {},\n  \"eval_success_50mm\": {:.4f},\n  \"eval_mean_return\": {:.4f},\n"
-              "  \"eval_policy\": \"deterministic (policy mean, clipped to [-2, 2]); episodes from index {} of the seed's stream\",\n"
+              "  \"eval_policy\": \"deterministic (policy mean, clipped to [-2, 2]); episodes from index {} of the seed's training stream, never trained on\",\n"
               "  \"hyperparameters\": {},\n  \"trainer\": \"{}\",\n  \"trainer_version\": \"{}\",\n"
               "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"config\": {},\n"
               "  \"run_key\": {}\n}}\n",
@@ -347,7 +382,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
               c.base_high, ens.steps_per_model(), eps.size(), train_success, train_return,
               c.eval_episodes, eval[i], eval_return[i], A2CEnsemble::kEvalEpisodeBase,
               HyperJson(c.hp), "symx_train (LibTorch A2C, batched ensemble)", kTrainerVersion,
-              ens.num_models(), wall, JsonString(fs::absolute(c.file).lexically_normal().string()),
+              ens.num_models(), wall, JsonString(ConfigForSidecar(c)),
               JsonString(run_key));
           WriteFileAtomically(base.string() + ".json", json);
           std::lock_guard<std::mutex> lock(mutex);
@@ -365,25 +400,42 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     }
   };
 
+  // Start the workers. A thread that cannot be created stops the run: the
+  // ones already started see `failed`, finish their current update batch and
+  // are joined (a std::thread destroyed while joinable would terminate).
+  std::mutex done_mutex;
+  std::condition_variable done_cv;
+  int running = 0;
+  std::string thread_error;
   std::vector<std::thread> pool;
-  for (int i = 0; i < threads && !chunks.empty(); ++i) pool.emplace_back(worker);
+  for (int i = 0; i < threads && !chunks.empty(); ++i) {
+    try {
+      {
+        std::lock_guard<std::mutex> lock(done_mutex);
+        ++running;
+      }
+      pool.emplace_back([&] {
+        worker();
+        std::lock_guard<std::mutex> lock(done_mutex);
+        --running;
+        done_cv.notify_all();
+      });
+    } catch (const std::exception& e) {
+      {
+        std::lock_guard<std::mutex> lock(done_mutex);
+        --running;
+      }
+      thread_error = fmt::format("threads: cannot start training thread {} of {} ({}); lower threads",
+                                 i + 1, threads, e.what());
+      failed = true;
+      break;
+    }
+  }
   const bool display = show_progress && ::isatty(STDERR_FILENO);
   if (display && !pool.empty()) {
-    std::mutex wait_mutex;
-    std::condition_variable cv;
-    std::atomic<int> running{static_cast<int>(pool.size())};
-    // poll until every worker has finished
-    std::vector<std::thread> joiners;
-    for (auto& t : pool) {
-      joiners.emplace_back([&t, &running, &cv] {
-        t.join();
-        --running;
-        cv.notify_all();
-      });
-    }
+    std::unique_lock<std::mutex> lock(done_mutex);
     while (running > 0) {
-      std::unique_lock<std::mutex> lock(wait_mutex);
-      cv.wait_for(lock, std::chrono::seconds(1));
+      done_cv.wait_for(lock, std::chrono::seconds(1));
       const double elapsed =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       const double frac = model_updates_total > 0
@@ -395,12 +447,14 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
                    model_updates_total * per_update / 1e6, 100.0 * frac, elapsed, eta);
       std::fflush(stderr);
     }
-    for (auto& j : joiners) j.join();
     std::fprintf(stderr, "\n");
-  } else {
-    for (auto& t : pool) t.join();
   }
+  for (auto& t : pool) t.join();
 
+  if (!thread_error.empty()) {
+    std::cerr << "symx train: " << c.file << ": " << OneLine(thread_error) << "\n";
+    return 1;
+  }
   if (failed) {
     std::cerr << "symx train: " << c.file << ": training failed: " << first_error << "\n";
     return 1;

@@ -8,7 +8,7 @@ reward normalisation by the running std of the discounted return, time-limit boo
 the normalised terminal observation, RolloutBuffer.compute_returns_and_advantage, nn.Linear
 networks, torch.distributions.Normal log-probs, autograd, clip_grad_norm_ and torch.optim.RMSprop.
 The environment is a NumPy twin of the WidowX reach task (forward kinematics from the URDF table),
-and the random numbers are the trainer's own streams (SplitMix64 episodes, Box-Muller action
+and the random numbers are the trainer's own streams (SplitMix64 training episodes, Box-Muller action
 noise), so both sides see the same episodes and the same noise.
 
 INITIAL.bin: the model's flat float32 parameters before training (A2CEnsemble::Parameters).
@@ -23,7 +23,7 @@ try:
     import numpy as np
     import torch
     from torch import nn
-except ImportError as e:  # the test skips on 77
+except ImportError as e:  # 77: the test fails, saying python3-torch / python3-numpy are missing
     print(f"a2c_reference.py: {e}", file=sys.stderr)
     sys.exit(77)
 M64 = (1 << 64) - 1
@@ -39,6 +39,9 @@ class SplitMix64:
 def episode_stream(seed, ep):
     mix = SplitMix64(seed ^ 0x5851F42D4C957F2D)
     return SplitMix64(mix.next() ^ ((ep * 0xD1342543DE82EF95 + 0x2545F4914F6CDD1D) & M64))
+def training_stream(seed, ep):  # seeding.h TrainingEpisodeStream: training has its own streams
+    domain = SplitMix64(seed ^ 0x73796D7874726169); domain.next()
+    return episode_stream(domain.next(), ep)
 def stream_seed(seed, stream):
     mix = SplitMix64((seed * 0x9E3779B97F4A7C15 + stream * 0xC2B2AE3D27D4EB4F + 0x165667B19E3779F9) & M64)
     mix.next(); return mix.next()
@@ -61,7 +64,7 @@ def fk(q):
 class Env:
     def __init__(s, n, random_base=False): s.n = n; s.q = np.zeros((n, 5)); s.goal = np.zeros((n, 3)); s.t = np.zeros(n, int); s.rb = random_base
     def reset(s, i, seed, ep):
-        st = episode_stream(seed, ep)
+        st = training_stream(seed, ep)
         s.goal[i] = [st.uniform(lo, hi) for lo, hi in zip([-0.2, -0.13, 0.26], [0.2, 0.13, 0.39])]
         s.q[i] = START
         if s.rb: s.q[i, 0] = st.uniform(-math.pi, math.pi)

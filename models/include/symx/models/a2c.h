@@ -49,7 +49,9 @@ struct EpisodeRecord {
 class A2CEnsemble {
  public:
   // One model per seed. The seed drives the initial weights, the action
-  // noise and the training episodes (Reset(env, seed, episode)).
+  // noise and the training episodes (ResetTraining(env, seed, episode): never
+  // the episodes that symx run evaluates on). Throws std::invalid_argument
+  // for sizes < 1 or max_grad_norm <= 0.
   A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
               const WidowXReachOptions& env_options);
   ~A2CEnsemble();
@@ -58,7 +60,8 @@ class A2CEnsemble {
 
   // Runs `updates` A2C updates; each is n_envs * n_steps environment steps per
   // model. `progress`, if set, is called after every update with the number of
-  // updates done so far in this call.
+  // updates done so far in this call. Throws std::runtime_error naming the
+  // seed and update if a model diverges (a non-finite action or parameter).
   void Train(int64_t updates, const std::function<void(int64_t)>& progress = {});
 
   int num_models() const;
@@ -89,8 +92,8 @@ class A2CEnsemble {
   std::vector<double> ObsStatistics(int model) const;
 
   // Deterministic evaluation (policy mean, clipped to the action bounds),
-  // frozen statistics, on `episodes` fresh episodes per model (episode indices
-  // from kEvalEpisodeBase on, never used in training). Returns, per model, the
+  // frozen statistics, on `episodes` fresh episodes per model (training-stream
+  // episode indices from kEvalEpisodeBase on, never trained on). Returns, per model, the
   // fraction of episodes whose EE came within `radius` of the goal after some
   // step, and (if mean_return is set) the mean raw return.
   std::vector<double> Evaluate(int episodes, double radius = kSuccessRadius,

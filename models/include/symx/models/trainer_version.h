@@ -3,5 +3,5 @@
 #pragma once
 
 namespace symx {
-inline constexpr const char* kTrainerVersion = "1.0.0";
+inline constexpr const char* kTrainerVersion = "2.0.0";  // 2.0.0: own training streams
 }  // namespace symx
