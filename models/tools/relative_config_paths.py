@@ -2,7 +2,7 @@
 """Rewrites the "config" field of model sidecars (a2c_seedNNN.json) from an absolute path to
 the config's path relative to the sidecar's folder, as `symx train` now records it. Every other
 byte stays the same; files already relative are left alone. The config is located by the part
-of the old path from its repository folder on (e.g. /work/main/configs/x.yaml -> configs/x.yaml
+of the old path from its repository folder on (e.g. /srv/checkout/configs/x.yaml -> configs/x.yaml
 under the repository root given).
 
 Usage: models/tools/relative_config_paths.py REPO_ROOT SIDECAR.json...
