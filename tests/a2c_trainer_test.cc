@@ -472,6 +472,11 @@ void TrainWithRoomForOneThread(const std::string& path) {
 // A thread that cannot be created: the started ones are joined and one line says why (before,
 // the std::thread vector was destroyed with a running thread: std::terminate, exit 134).
 TEST_F(A2CTest, ThreadCreationFailureIsOneLineNotTerminate) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reserves terabytes of shadow address space, so RLIMIT_AS cannot make room for exactly
+  // one thread there; the Release suite runs this test.
+  GTEST_SKIP() << "not under AddressSanitizer (RLIMIT_AS)";
+#endif
   GTEST_FLAG_SET(death_test_style, "threadsafe");
   const std::string dir = TempFolder("threads");
   const std::string path = WriteConfig(
