@@ -1,5 +1,6 @@
 # runtime: the engine. symx_common has no LibTorch in it (config, files).
-add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc src/text_util.cc src/paths.cc)
+add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc src/text_util.cc src/paths.cc
+  src/sha256.cc src/csv.cc src/output_lock.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp)
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
@@ -35,6 +36,7 @@ add_library(symx_runtime STATIC
   src/evaluator.cc
   src/results.cc
   src/figures.cc
+  src/worker_pool.cc
   src/run_command.cc
   src/plugins_command.cc
   src/verifier.cc

@@ -7,6 +7,10 @@ fig3_reward.png:  distribution of the models' mean episode reward per policy
                   (the paper's Fig. 3); model sets other than the first are
                   drawn in another colour (e.g. "Trained Random").
 
+Each PNG is written to a temporary file and renamed over its name, so a
+reader never sees a half-written figure. Any failure is one line on stderr
+(the file and the cause) and exit status 1.
+
 usage: plot_results.py RESULTS_DIR [--quiet]
 """
 import json
@@ -14,23 +18,60 @@ import os
 import sys
 
 
+class Failure(Exception):
+    """One line for the user: what failed and why."""
+
+
+def save_atomically(fig, path):
+    # the temporary name follows symx's NAME.tmp.PID.N pattern, so a killed
+    # writer's leftover is cleaned by the next run
+    temp = f"{path}.tmp.{os.getpid()}.0"
+    try:
+        fig.savefig(temp, dpi=110, format="png")
+        os.replace(temp, path)
+    except OSError as e:
+        raise Failure(f"{path}: {e.strerror or e}") from None
+    except Exception as e:  # matplotlib's own errors (e.g. out of memory while drawing)
+        raise Failure(f"{path}: {type(e).__name__}: {e}") from None
+    finally:
+        if os.path.exists(temp):
+            try:
+                os.remove(temp)
+            except OSError:
+                pass
+
+
 def main(argv):
     if len(argv) < 2:
         print(__doc__, file=sys.stderr)
         return 2
-    folder = argv[1]
-    quiet = "--quiet" in argv
+    try:
+        draw(argv[1], "--quiet" in argv)
+    except Failure as e:
+        print(f"plot_results.py: {e}", file=sys.stderr)
+        return 1
+    except Exception as e:  # anything else, still in one line
+        print(f"plot_results.py: {type(e).__name__}: {e}".replace("\n", " "), file=sys.stderr)
+        return 1
+    return 0
+
+
+def draw(folder, quiet):
     path = os.path.join(folder, "summary.json")
     try:
         with open(path) as f:
             summary = json.load(f)
-    except (OSError, ValueError) as e:
-        print(f"plot_results.py: {path}: {e}", file=sys.stderr)
-        return 1
+    except OSError as e:
+        raise Failure(f"{path}: {e.strerror or e}") from None
+    except ValueError as e:
+        raise Failure(f"{path}: not valid JSON: {e}") from None
 
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    try:
+        import matplotlib
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError as e:
+        raise Failure(f"python3-matplotlib is not installed ({e})") from None
 
     groups = summary["groups"]
     sets = []
@@ -61,7 +102,7 @@ def main(argv):
         axes[r][0].set_ylabel("models")
     fig.suptitle(f'Success within 50 mm, {summary["episodes_per_model"]} episodes per model')
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "fig2_success.png"), dpi=110)
+    save_atomically(fig, os.path.join(folder, "fig2_success.png"))
     plt.close(fig)
 
     # Fig. 3: distribution of mean reward per model
@@ -90,11 +131,10 @@ def main(argv):
     ax.legend(handles=handles, title="model set", fontsize=8)
     ax.set_title("Mean reward per model")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "fig3_reward.png"), dpi=110)
+    save_atomically(fig, os.path.join(folder, "fig3_reward.png"))
     plt.close(fig)
     if not quiet:
         print(f"wrote {folder}/fig2_success.png and {folder}/fig3_reward.png")
-    return 0
 
 
 if __name__ == "__main__":

@@ -22,7 +22,7 @@ target_compile_options(symx_test_models PRIVATE ${SYMX_WARNINGS})
 
 # plugins built only for the tests, among them deliberately broken ones
 set(SYMX_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(plugin mirror_x faulty misnamed small_dims no_entry)
+foreach(plugin mirror_x faulty misnamed small_dims no_entry stateful mixer)
   symx_add_plugin(${plugin} SOURCES plugins/${plugin}.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 endforeach()
 symx_add_plugin(wrong_abi SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
@@ -30,7 +30,7 @@ target_compile_definitions(symx_plugin_wrong_abi PRIVATE SYMX_TEST_BAD_ABI)
 symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 add_custom_target(symx_test_plugins DEPENDS
   symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
-  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size
+  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size symx_plugin_stateful symx_plugin_mixer
   symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation)
 
 # definitions every runtime test may use
@@ -40,7 +40,7 @@ set(SYMX_TEST_DEFINITIONS
   SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(SYMX_RUNTIME_TEST_LIBS symx_runtime symx_test_models)
-foreach(unit plugin_loader reflection rotation permutation policy model run_config verifier results)
+foreach(unit plugin_loader reflection rotation permutation policy model run_config verifier results worker_pool)
   symx_add_test(${unit}_test SOURCES ${unit}_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
   target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
   add_dependencies(${unit}_test symx_test_plugins)

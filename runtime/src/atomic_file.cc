@@ -1,6 +1,7 @@
 #include "symx/runtime/atomic_file.h"
 
 #include <fcntl.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -10,6 +11,7 @@
 #include <thread>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
@@ -44,6 +46,24 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
     ::unlink(temp.c_str());
     throw std::runtime_error(path + ": cannot write: " + reason);
   }
+}
+
+int RemoveStaleTempFiles(const std::string& dir) {
+  int removed = 0;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    const auto at = name.rfind(".tmp.");
+    if (at == std::string::npos || !entry.is_regular_file(ec)) continue;
+    const std::size_t digits = at + 5;
+    std::size_t end = digits;
+    while (end < name.size() && name[end] >= '0' && name[end] <= '9') ++end;
+    if (end == digits || end - digits > 9 || (end < name.size() && name[end] != '.')) continue;
+    const pid_t pid = static_cast<pid_t>(std::stol(name.substr(digits, end - digits)));
+    if (pid <= 0 || ::kill(pid, 0) == 0 || errno != ESRCH) continue;  // alive, or not ours to judge
+    if (std::filesystem::remove(entry.path(), ec)) ++removed;
+  }
+  return removed;
 }
 
 std::string ReadFile(const std::string& path) {

@@ -1,11 +1,23 @@
 #include "symx/runtime/evaluator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "symx/envs/widowx_reach.h"
 
 namespace symx {
+namespace {
+
+// "policy 'p', episode 3, step 17" (or "episodes 0-99" for a whole batch)
+std::string Where(const SymmetryPolicy& policy, int first, int last, int step) {
+  std::string out = policy.name().empty() ? std::string("policy") : "policy '" + policy.name() + "'";
+  out += first == last ? ", episode " + std::to_string(first)
+                       : ", episodes " + std::to_string(first) + "-" + std::to_string(last);
+  return out + ", step " + std::to_string(step);
+}
+
+}  // namespace
 
 std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPolicy& policy,
                                        const EnvConfig& env, const std::atomic<bool>* stop,
@@ -13,6 +25,8 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
   const int total = env.episodes;
   const int batch = env.batch > 0 ? std::min(env.batch, total) : total;
   const int K1 = policy.num_candidates();
+  // only the value mode has one view that chose each action; the average modes record no wins
+  const bool has_winner = policy.mode() == ChooseMode::kValue;
   std::vector<EpisodeResult> results(total);
   WidowXReachBatch sim(batch, env.options);
   std::vector<float> actions(static_cast<std::size_t>(batch) * kActDim), rewards(batch);
@@ -26,19 +40,34 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       EpisodeResult& r = results[first + i];
       r.episode = first + i;
       r.seed = env.seed;
-      r.wins.assign(K1, 0);
+      r.wins.assign(has_winner ? K1 : 0, 0);
       r.min_distance = std::numeric_limits<double>::infinity();  // distances after steps count
     }
     for (int t = 0; t < env.options.episode_steps; ++t) {
       if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Interrupted();
-      policy.Act(model, sim.observations(), batch, actions.data(), choices.data());
+      try {
+        policy.Act(model, sim.observations(), batch, actions.data(), choices.data());
+      } catch (const Interrupted&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw std::runtime_error(Where(policy, first, first + n - 1, t) + ": " + e.what());
+      }
+      for (int i = 0; i < n * kActDim; ++i) {
+        if (!std::isfinite(actions[i])) {  // the model and plugins check theirs; this is the last guard
+          throw std::runtime_error(Where(policy, first + i / kActDim, first + i / kActDim, t) + ": model " +
+                                   model.path() + ": the action is NaN or Inf at index " +
+                                   std::to_string(i % kActDim));
+        }
+      }
       sim.Step(actions.data(), rewards.data());
       for (int i = 0; i < n; ++i) {
         EpisodeResult& r = results[first + i];
         r.episode_return += rewards[i];
         r.min_distance = std::min(r.min_distance, sim.distance(i));
-        r.wins[choices[i].winner] += 1;
-        r.mean_value_gap += choices[i].value_gap;
+        if (has_winner) {
+          r.wins[choices[i].winner] += 1;
+          r.mean_value_gap += choices[i].value_gap;
+        }
       }
       if (steps_done != nullptr) steps_done->fetch_add(n, std::memory_order_relaxed);
     }
@@ -46,7 +75,8 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       EpisodeResult& r = results[first + i];
       r.final_distance = sim.distance(i);
       r.success = r.min_distance <= kSuccessRadius;
-      r.mean_value_gap /= env.options.episode_steps;
+      r.mean_value_gap = has_winner ? r.mean_value_gap / env.options.episode_steps
+                                    : std::numeric_limits<double>::quiet_NaN();
     }
   }
   return results;

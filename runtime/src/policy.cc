@@ -87,6 +87,7 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
   const int K1 = num_candidates();
   if (K1 == 1) {  // the base policy: no critic call needed
     model.Act(obs, rows, actions);
+    Clip(actions, static_cast<std::size_t>(rows) * act_dim_);
     for (int r = 0; r < rows; ++r) choices[r] = StepChoice{};
     return;
   }
@@ -113,29 +114,39 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
     }
     view_actions_.resize(static_cast<std::size_t>(rows) * act_dim_);
     model.Act(chosen_obs_.data(), rows, view_actions_.data());
+    // clip in the view's frame, map back, clip again: exact for any action map, not only for
+    // signed permutations (the environment would clip only after mapping back)
+    Clip(view_actions_.data(), view_actions_.size());
     std::memcpy(actions, view_actions_.data(), view_actions_.size() * sizeof(float));  // identity rows
     for (int k = 1; k < K1; ++k) {
       if (!rows_of_[k].empty()) MapBack(k, rows_of_[k], rows, view_actions_.data(), actions);
     }
+    Clip(actions, view_actions_.size());
     return;
   }
 
-  // kAverage(Unclipped): every view acts, every action is mapped back (and clipped), the mean is taken
+  // kAverage(Unclipped): every view acts, every action is mapped back and the mean is taken.
+  // kAverage clips each view's action in its own frame, maps it back and clips it again.
+  for (int r = 0; r < rows; ++r) choices[r] = {kAllViews, 0.f};  // no view chose the action alone
   view_actions_.resize(static_cast<std::size_t>(K1) * rows * act_dim_);
   model.Act(views_.data(), static_cast<int64_t>(K1) * rows, view_actions_.data());
+  const bool clip = mode_ == ChooseMode::kAverage;
+  if (clip) Clip(view_actions_.data(), view_actions_.size());
   all_rows_.resize(rows);
   for (int r = 0; r < rows; ++r) all_rows_[r] = r;
   const std::size_t n = static_cast<std::size_t>(rows) * act_dim_;
-  const bool clip = mode_ == ChooseMode::kAverage;
-  const float low = clip ? action_low_ : -std::numeric_limits<float>::infinity();
-  const float high = clip ? action_high_ : std::numeric_limits<float>::infinity();
   mapped_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) actions[i] = std::clamp(view_actions_[i], low, high);
+  for (std::size_t i = 0; i < n; ++i) actions[i] = view_actions_[i];
   for (int k = 1; k < K1; ++k) {
     MapBack(k, all_rows_, rows, view_actions_.data() + static_cast<std::size_t>(k) * n, mapped_.data());
-    for (std::size_t i = 0; i < n; ++i) actions[i] += std::clamp(mapped_[i], low, high);
+    if (clip) Clip(mapped_.data(), n);
+    for (std::size_t i = 0; i < n; ++i) actions[i] += mapped_[i];
   }
   for (std::size_t i = 0; i < n; ++i) actions[i] /= static_cast<float>(K1);
+}
+
+void SymmetryPolicy::Clip(float* values, std::size_t n) const {
+  for (std::size_t i = 0; i < n; ++i) values[i] = std::clamp(values[i], action_low_, action_high_);  // NaN stays
 }
 
 }  // namespace symx

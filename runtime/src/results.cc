@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "symx/runtime/csv.h"
 #include "symx/runtime/text_util.h"
 
 namespace symx {
@@ -70,13 +71,14 @@ constexpr const char* kEpisodeHeader =
     "model_set,model,policy,episode,seed,return,min_distance,final_distance,success,wins,"
     "mean_value_gap";
 
-std::string EpisodeRow(const JobResult& job, const EpisodeResult& e) {
-  std::string row = job.model_set + "," + job.model_file + "," + job.policy + "," +
-                    std::to_string(e.episode) + "," + std::to_string(e.seed) + "," +
-                    Fmt("%.9g", e.episode_return) + "," + Fmt("%.9g", e.min_distance) + "," +
-                    Fmt("%.9g", e.final_distance) + "," + (e.success ? "1" : "0") + "," +
-                    WinsText(job, e) + "," + Fmt("%.9g", e.mean_value_gap);
-  return row;
+// `digits`: 9 for episodes.csv, 17 for job files (exact: a resumed run reproduces every output)
+std::string EpisodeRow(const JobResult& job, const EpisodeResult& e, int digits) {
+  const std::string format = "%." + std::to_string(digits) + "g";
+  const char* f = format.c_str();
+  const std::string gap = std::isnan(e.mean_value_gap) ? "" : Fmt(f, e.mean_value_gap);
+  return CsvRow({job.model_set, job.model_file, job.policy, std::to_string(e.episode), std::to_string(e.seed),
+                 Fmt(f, e.episode_return), Fmt(f, e.min_distance), Fmt(f, e.final_distance),
+                 e.success ? "1" : "0", WinsText(job, e), gap});
 }
 
 }  // namespace
@@ -88,20 +90,23 @@ std::string JobFileName(const JobResult& job) {
 
 std::string JobCsv(const JobResult& job, const std::string& fingerprint) {
   std::string out = "# fingerprint: " + fingerprint + "\n" + kEpisodeHeader + "\n";
-  for (const auto& e : job.episodes) out += EpisodeRow(job, e) + "\n";
+  for (const auto& e : job.episodes) out += EpisodeRow(job, e, 17) + "\n";
   return out;
 }
 
 std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint) {
-  std::ifstream in(path);
+  std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::string line;
   if (!std::getline(in, line) || line != "# fingerprint: " + fingerprint) return std::nullopt;
   if (!std::getline(in, line) || line != kEpisodeHeader) return std::nullopt;
+  std::stringstream rest;
+  rest << in.rdbuf();
+  const auto rows = ParseCsv(rest.str());
+  if (!rows) return std::nullopt;
   JobResult job;
   try {
-    while (std::getline(in, line)) {
-      const auto f = Split(line, ',');
+    for (const auto& f : *rows) {
       if (f.size() != 11) return std::nullopt;
       job.model_set = f[0];
       job.model_file = f[1];
@@ -114,14 +119,16 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
       e.final_distance = std::stod(f[7]);
       e.success = f[8] == "1";
       std::vector<std::string> labels;
-      for (const auto& w : Split(f[9], '|')) {
-        const auto colon = w.rfind(':');
-        if (colon == std::string::npos) return std::nullopt;
-        labels.push_back(w.substr(0, colon));
-        e.wins.push_back(std::stoi(w.substr(colon + 1)));
+      if (!f[9].empty()) {
+        for (const auto& w : Split(f[9], '|')) {
+          const auto colon = w.rfind(':');
+          if (colon == std::string::npos) return std::nullopt;
+          labels.push_back(w.substr(0, colon));
+          e.wins.push_back(std::stoi(w.substr(colon + 1)));
+        }
       }
       job.candidate_labels = labels;
-      e.mean_value_gap = std::stod(f[10]);
+      e.mean_value_gap = f[10].empty() ? std::nan("") : std::stod(f[10]);
       job.episodes.push_back(std::move(e));
     }
   } catch (const std::exception&) {
@@ -134,7 +141,7 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
 std::string EpisodesCsv(const std::vector<JobResult>& jobs) {
   std::string out = std::string(kEpisodeHeader) + "\n";
   for (const auto& job : jobs) {
-    for (const auto& e : job.episodes) out += EpisodeRow(job, e) + "\n";
+    for (const auto& e : job.episodes) out += EpisodeRow(job, e, 9) + "\n";
   }
   return out;
 }
@@ -153,7 +160,8 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
       g.model_set = job.model_set;
       g.policy = job.policy;
       g.candidate_labels = job.candidate_labels;
-      g.win_fraction.assign(job.candidate_labels.size(), 0.0);
+      g.choose = job.choose;
+      if (g.choose == ChooseMode::kValue) g.win_fraction.assign(job.candidate_labels.size(), 0.0);
       summary.groups.push_back(std::move(g));
     }
     GroupSummary& g = summary.groups[index[key]];
@@ -177,7 +185,8 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
     MeanStd(g.model_success, &g.success_mean, &g.success_std);
     MeanStd(g.model_return, &g.return_mean, &g.return_std);
     g.return_quantiles = Quantiles(g.model_return);
-    g.mean_value_gap /= std::max(g.models, 1);
+    g.mean_value_gap = g.choose == ChooseMode::kValue ? g.mean_value_gap / std::max(g.models, 1)
+                                                      : std::nan("");  // no view chose alone
     double steps = 0;
     for (double w : g.win_fraction) steps += w;
     for (double& w : g.win_fraction) w = steps > 0 ? w / steps : 0;
@@ -208,6 +217,7 @@ std::string SummaryJson(const RunSummary& s) {
     out += "      \"model_set\": " + JsonString(g.model_set) + ",\n";
     out += "      \"policy\": " + JsonString(g.policy) + ",\n";
     out += "      \"models\": " + std::to_string(g.models) + ",\n";
+    out += "      \"choose\": " + JsonString(ChooseModeName(g.choose)) + ",\n";
     out += "      \"success_mean_percent\": " + JsonNumber(g.success_mean) + ",\n";
     out += "      \"success_std_percent\": " + JsonNumber(g.success_std) + ",\n";
     out += "      \"return_mean\": " + JsonNumber(g.return_mean) + ",\n";
@@ -220,7 +230,9 @@ std::string SummaryJson(const RunSummary& s) {
            (g.success_at_least < 0 ? std::string("null") : std::to_string(g.success_at_least)) + ",\n";
     out += "      \"mean_value_gap\": " + JsonNumber(g.mean_value_gap) + ",\n";
     out += "      \"candidates\": " + JsonArray(g.candidate_labels, JsonString) + ",\n";
-    out += "      \"win_fraction\": " + JsonArray(g.win_fraction, JsonNumber) + ",\n";
+    // null for the average modes: every view acted, none won
+    out += "      \"win_fraction\": " +
+           (g.choose == ChooseMode::kValue ? JsonArray(g.win_fraction, JsonNumber) : std::string("null")) + ",\n";
     out += "      \"model_files\": " + JsonArray(g.model_files, JsonString) + ",\n";
     out += "      \"model_success_percent\": " + JsonArray(g.model_success, JsonNumber) + ",\n";
     out += "      \"model_mean_return\": " + JsonArray(g.model_return, JsonNumber) + "\n";
@@ -237,7 +249,7 @@ std::string SummaryTable(const RunSummary& s) {
                 "steps won per candidate");
   out += line;
   for (const auto& g : s.groups) {
-    std::string wins;
+    std::string wins = g.choose == ChooseMode::kValue ? "" : "all views averaged";
     for (std::size_t k = 0; k < g.win_fraction.size(); ++k) {
       wins += (k ? " " : "") + g.candidate_labels[k] + " " + Fmt("%.1f%%", 100.0 * g.win_fraction[k]);
     }

@@ -17,10 +17,13 @@
 #include "symx/runtime/evaluator.h"
 #include "symx/runtime/figures.h"
 #include "symx/runtime/model.h"
+#include "symx/runtime/output_lock.h"
 #include "symx/runtime/results.h"
 #include "symx/runtime/run_config.h"
+#include "symx/runtime/sha256.h"
 #include "symx/runtime/symmetry_set.h"
 #include "symx/runtime/text_util.h"
+#include "symx/runtime/worker_pool.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -31,6 +34,25 @@ std::atomic<bool> g_stop{false};
 
 void OnSignal(int) { g_stop.store(true); }
 
+// SIGINT/SIGTERM set g_stop while it lives; the old handlers come back on every path
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop.store(false);
+    struct sigaction action {};
+    action.sa_handler = OnSignal;
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 struct Job {
   JobResult result;  // identity fields filled before running
   const ActorCriticModel* model = nullptr;
@@ -40,42 +62,75 @@ struct Job {
   bool done = false;
 };
 
-// a file's identity for resuming: path, size and modification time
-std::string FileStamp(const std::string& path) {
-  std::error_code ec;
-  const auto size = fs::file_size(path, ec);
-  const auto mtime = fs::last_write_time(path, ec).time_since_epoch().count();
-  return path + ":" + std::to_string(size) + ":" + std::to_string(mtime);
-}
-
 std::string Exact(double v) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
 }
 
-// What must match for a finished job file to be reused. kResultsVersion
-// changes whenever the engine's results for the same inputs would.
-constexpr const char* kResultsVersion = "symx-results-1";
+// Contents hashes, each file read once per run.
+class FileHashes {
+ public:
+  const std::string& Of(const std::string& path) {
+    auto it = hashes_.find(path);
+    if (it == hashes_.end()) it = hashes_.emplace(path, Sha256FileHex(path)).first;
+    return it->second;
+  }
+
+ private:
+  std::map<std::string, std::string> hashes_;
+};
+
+// What must match for a finished job file to be reused: every setting that
+// can change a number, and the contents of the model and plugin files.
+// kResultsVersion changes whenever the engine's results for the same inputs
+// would, or the job file format does.
+constexpr const char* kResultsVersion = "symx-results-2";
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
-                        const std::string& model_file) {
-  std::string text = std::string(kResultsVersion) + "|" + StartModeName(config.env.options.start) + "|" +
-                     Exact(config.env.options.base_low) + "|" + Exact(config.env.options.base_high) + "|" +
-                     std::to_string(config.env.episodes) + "|" + std::to_string(config.env.seed) +
-                     "|" + ChooseModeName(policy.mode);
+                        const std::string& model_file, FileHashes& hashes) {
+  const EnvConfig& env = config.env;
+  const int batch = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;  // as evaluated
+  std::string text = std::string(kResultsVersion) + "|task=" + env.task +
+                     "|start=" + StartModeName(env.options.start) + "|base=" + Exact(env.options.base_low) +
+                     "," + Exact(env.options.base_high) + "|steps=" + std::to_string(env.options.episode_steps) +
+                     "|mjcf=" + (env.options.mjcf_path.empty() ? "" : hashes.Of(env.options.mjcf_path)) +
+                     "|episodes=" + std::to_string(env.episodes) + "|seed=" + std::to_string(env.seed) +
+                     "|batch=" + std::to_string(batch) + "|choose=" + ChooseModeName(policy.mode);
   for (const auto& chain : policy.candidates) {
     text += "|[";
     for (const auto& name : chain) {
       for (const auto& p : config.plugins) {
         if (p.name != name) continue;
-        text += FileStamp(set.Get(name).library().path()) + "{";  // a rebuilt plugin invalidates
+        text += hashes.Of(set.Get(name).library().path()) + "{";  // a rebuilt plugin invalidates
         for (const auto& [k, v] : p.params) text += k + "=" + v + ";";
         text += "}";
       }
     }
     text += "]";
   }
-  return Fnv1aHex(text + "|" + FileStamp(model_file));
+  return Sha256Hex(text + "|model=" + hashes.Of(model_file));
+}
+
+// a word for a POSIX shell: quoted unless plainly safe
+std::string ShellWord(const std::string& word) {
+  if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                                              "0123456789_-+=./,:@%") == std::string::npos) {
+    return word;
+  }
+  std::string out = "'";
+  for (char c : word) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+// the command that resumes this run: the same options, without --fresh
+std::string ResumeCommand(const std::string& config_path, const RunOptions& options) {
+  std::string out = "symx run";
+  if (!options.output.empty()) out += " --output " + ShellWord(options.output);
+  if (options.threads > 0) out += " --threads " + std::to_string(options.threads);
+  for (const auto& p : options.policies) out += " --policy " + ShellWord(p);
+  if (!options.progress) out += " --no-progress";
+  if (!options.figures) out += " --no-figures";
+  return out + " " + ShellWord(config_path);
 }
 
 void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jobs_done, int jobs,
@@ -84,6 +139,13 @@ void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jo
   std::fprintf(stderr, "\r  %5.1f%%  jobs %d/%d  %.1f s  %.0fk steps/s   ", pct, jobs_done, jobs, seconds,
                seconds > 0 ? steps.load() / seconds / 1000.0 : 0.0);
   std::fflush(stderr);
+}
+
+void RemoveIfFile(const fs::path& path) {
+  std::error_code ec;
+  if (fs::is_regular_file(fs::symlink_status(path, ec)) || fs::is_symlink(fs::symlink_status(path, ec))) {
+    fs::remove(path, ec);
+  }
 }
 
 }  // namespace
@@ -117,6 +179,15 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     }
     UseSingleThreadedTorch();
 
+    // one run per results folder at a time; held until this function returns
+    const OutputLock lock(config.output);
+    const fs::path out(config.output);
+    const std::string jobs_dir = (out / "jobs").string();
+    fs::create_directories(jobs_dir);
+    RemoveStaleTempFiles(config.output);  // left by a killed run
+    RemoveStaleTempFiles(jobs_dir);
+
+    // libraries are opened once; each job makes its own plugin instances (they may keep state)
     const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
     // the resolved config names the library files that were opened, so it reads back anywhere
     for (auto& p : config.plugins) p.library = symmetries.Get(p.name).library().path();
@@ -133,8 +204,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     }
 
     // jobs: model set x model x policy; finished ones come from an earlier run
-    const std::string jobs_dir = (fs::path(config.output) / "jobs").string();
-    fs::create_directories(jobs_dir);
+    FileHashes hashes;
     std::vector<Job> jobs;
     for (const auto& set : config.model_sets) {
       for (const auto& file : set.files) {
@@ -147,11 +217,12 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           job.result.model_set = set.name;
           job.result.model_file = file;
           job.result.policy = policy.name;
+          job.result.choose = policy.mode;
           job.result.candidate_labels = {"identity"};
           for (const auto& c : symmetries.CandidatesOf(policy)) job.result.candidate_labels.push_back(c.label);
           job.model = models[file].get();
           job.policy = &policy;
-          job.fingerprint = Fingerprint(config, policy, symmetries, file);
+          job.fingerprint = Fingerprint(config, policy, symmetries, file, hashes);
           job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
           if (!options.fresh) {
             auto previous = ReadJobCsv(job.file, job.fingerprint);
@@ -164,7 +235,6 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
         }
       }
     }
-    WriteFileAtomically((fs::path(config.output) / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
 
     int resumed = 0;
     for (const auto& job : jobs) resumed += job.done;
@@ -174,29 +244,26 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
                 resumed ? (", " + std::to_string(resumed) + " already done").c_str() : "");
     std::fflush(stdout);
 
-    // run the rest across the thread pool
-    g_stop.store(false);
-    struct sigaction action {};
-    action.sa_handler = OnSignal;
-    struct sigaction old_int {}, old_term {};
-    sigaction(SIGINT, &action, &old_int);
-    sigaction(SIGTERM, &action, &old_term);
-
+    // run the rest across the worker threads
+    const StopOnSignals signals;
     std::atomic<std::size_t> next{0};
     std::atomic<int64_t> steps{0};
     std::atomic<int> finished{resumed};
     std::mutex error_mutex;
     std::string first_error;
     const auto start = std::chrono::steady_clock::now();
-    auto worker = [&] {
+    auto worker = [&](int) {
       while (!g_stop.load()) {
         const std::size_t i = next.fetch_add(1);
         if (i >= jobs.size()) return;
         Job& job = jobs[i];
         if (job.done) continue;
         try {
-          SymmetryPolicy policy(symmetries.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim,
+          // this job's own plugin instances: results never depend on which thread ran what before
+          const SymmetrySet instances = symmetries.Instantiate();
+          SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim,
                                 kActionLow, kActionHigh);
+          policy.set_name(job.policy->name);
           job.result.episodes = EvaluateJob(*job.model, policy, config.env, &g_stop, &steps);
           WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
           job.done = true;
@@ -214,38 +281,40 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
         }
       }
     };
-    std::vector<std::thread> pool;
-    for (int t = 0; t < config.threads; ++t) pool.emplace_back(worker);
+    const int to_run = static_cast<int>(jobs.size()) - resumed;
+    WorkerPool pool(std::min(config.threads, std::max(to_run, 0)), &g_stop, worker);
     const bool show = options.progress && ::isatty(STDERR_FILENO);
-    const int64_t total_steps = (static_cast<int64_t>(jobs.size()) - resumed) * steps_per_job;
+    const int64_t total_steps = static_cast<int64_t>(to_run) * steps_per_job;
     while (show && finished.load() < static_cast<int>(jobs.size()) && !g_stop.load()) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ShowProgress(steps, total_steps, finished.load(), static_cast<int>(jobs.size()), s);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
     }
-    for (auto& t : pool) t.join();
+    pool.Join();
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (show) std::fprintf(stderr, "\r%80s\r", "");
-    sigaction(SIGINT, &old_int, nullptr);
-    sigaction(SIGTERM, &old_term, nullptr);
 
     if (!first_error.empty()) {
       std::fprintf(stderr, "symx run: %s\n", first_error.c_str());
       return 1;
     }
     if (finished.load() < static_cast<int>(jobs.size())) {
-      std::fprintf(stderr,
-                   "symx run: interrupted; %d of %zu jobs finished and kept in %s; rerun the same "
-                   "command to resume\n",
-                   finished.load(), jobs.size(), jobs_dir.c_str());
+      std::fprintf(stderr, "symx run: interrupted; %d of %zu jobs finished and kept in %s; resume with: %s\n",
+                   finished.load(), jobs.size(), jobs_dir.c_str(), ResumeCommand(config_path, options).c_str());
       return kExitInterrupted;
     }
 
+    // The folder's top level describes one run: the previous run's summary and
+    // figures go first, then config, episodes and (last) summary are written;
+    // a run that fails or is interrupted before this point leaves the previous set whole.
     std::vector<JobResult> results;
     for (auto& job : jobs) results.push_back(std::move(job.result));
     const RunSummary summary = Summarize(results, config.baseline);
-    WriteFileAtomically((fs::path(config.output) / "episodes.csv").string(), EpisodesCsv(results));
-    WriteFileAtomically((fs::path(config.output) / "summary.json").string(), SummaryJson(summary));
+    RemoveIfFile(out / "summary.json");
+    for (const std::string& figure : FigureFiles()) RemoveIfFile(out / figure);
+    WriteFileAtomically((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
+    WriteFileAtomically((out / "episodes.csv").string(), EpisodesCsv(results));
+    WriteFileAtomically((out / "summary.json").string(), SummaryJson(summary));
     std::printf("%s", SummaryTable(summary).c_str());
     std::printf("symx run: %.2f s, %.0f control steps/s; results in %s\n", seconds,
                 seconds > 0 ? steps.load() / seconds : 0.0, config.output.c_str());
@@ -259,7 +328,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "symx run: %s\n", e.what());
+    std::fprintf(stderr, "symx run: %s\n", OneLine(e.what()).c_str());
     return 1;
   }
 }

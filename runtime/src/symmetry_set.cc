@@ -8,18 +8,40 @@ SymmetrySet SymmetrySet::Load(const RunConfig& config, int obs_dim, int act_dim)
   const std::vector<std::string> search = PluginSearchPath(dirs);
   std::map<std::string, std::shared_ptr<PluginLibrary>> libraries;
   SymmetrySet set;
+  set.obs_dim_ = obs_dim;
+  set.act_dim_ = act_dim;
   for (const PluginConfig& p : config.plugins) {
     try {
       auto& library = libraries[p.library];
       if (!library) library = PluginLibrary::Open(p.library, search);
-      set.transforms_.push_back(
-          std::make_unique<SymmetryTransform>(p.name, library, p.params, obs_dim, act_dim));
-      set.by_name_[p.name] = set.transforms_.back().get();
+      set.declared_.push_back({p, library});
+      set.Add(set.declared_.back());
     } catch (const PluginError& e) {
       throw PluginError(p.where + ": " + e.what());
     }
   }
   return set;
+}
+
+SymmetrySet SymmetrySet::Instantiate() const {
+  SymmetrySet set;
+  set.obs_dim_ = obs_dim_;
+  set.act_dim_ = act_dim_;
+  set.declared_ = declared_;
+  for (const Declared& d : declared_) {
+    try {
+      set.Add(d);
+    } catch (const PluginError& e) {
+      throw PluginError(d.config.where + ": " + e.what());
+    }
+  }
+  return set;
+}
+
+void SymmetrySet::Add(const Declared& plugin) {
+  transforms_.push_back(std::make_unique<SymmetryTransform>(plugin.config.name, plugin.library,
+                                                            plugin.config.params, obs_dim_, act_dim_));
+  by_name_[plugin.config.name] = transforms_.back().get();
 }
 
 const SymmetryTransform& SymmetrySet::Get(const std::string& name) const {

@@ -10,6 +10,11 @@ namespace symx {
 // Throws std::runtime_error naming the path on failure.
 void WriteFileAtomically(const std::string& path, const std::string& content);
 
+// Removes the temporary files (NAME.tmp.PID.*) in `dir` whose writer PID no
+// longer runs (left by a killed process); returns how many. Files of live
+// processes are kept.
+int RemoveStaleTempFiles(const std::string& dir);
+
 // Reads a whole file; throws std::runtime_error naming the path if it cannot.
 std::string ReadFile(const std::string& path);
 

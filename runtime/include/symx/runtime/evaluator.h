@@ -6,6 +6,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,9 @@ struct EpisodeResult {
   double min_distance = 0.0;    // closest EE-goal distance over the episode (m)
   double final_distance = 0.0;  // at the last step (m)
   bool success = false;         // min_distance <= 50 mm
-  std::vector<int> wins;        // steps won per candidate (identity first)
-  double mean_value_gap = 0.0;  // mean over steps of V(chosen) - V(identity)
+  std::vector<int> wins;        // steps won per candidate (identity first); empty when the
+                                // policy averages all views (no view chose the action)
+  double mean_value_gap = 0.0;  // mean over steps of V(chosen) - V(identity); NaN when averaged
 };
 
 struct JobResult {
@@ -32,6 +34,7 @@ struct JobResult {
   std::string policy;
   std::vector<std::string> candidate_labels;  // identity first
   std::vector<EpisodeResult> episodes;
+  ChooseMode choose = ChooseMode::kValue;  // kAverage*: wins and value gap are not recorded
 };
 
 class Interrupted : public std::runtime_error {
@@ -40,7 +43,8 @@ class Interrupted : public std::runtime_error {
 };
 
 // Runs env.episodes episodes; checks `stop` between steps and throws
-// Interrupted when it is set. `on_steps` (optional) is told how many control
+// Interrupted when it is set. A failing model or plugin, or a NaN action,
+// throws std::runtime_error "policy 'p', episode(s) E, step T: <cause>". `on_steps` (optional) is told how many control
 // steps were done, for progress displays.
 std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPolicy& policy,
                                        const EnvConfig& env, const std::atomic<bool>* stop = nullptr,

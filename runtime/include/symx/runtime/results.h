@@ -17,14 +17,19 @@ std::string JobCsv(const JobResult& job, const std::string& fingerprint);
 // Parses a JobCsv file; nullopt if missing, unreadable, or another fingerprint.
 std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint);
 
+// Job files keep every number exactly (%.17g), so that a resumed run writes
+// the same bytes as an uninterrupted one. Fields are quoted per RFC 4180.
+
 // All episodes: model_set, model, policy, episode, seed, return, min_distance,
-// final_distance, success, wins (label:steps|...), mean_value_gap.
+// final_distance, success, wins (label:steps|...), mean_value_gap. For the
+// average modes wins and mean_value_gap are empty: every view acted.
 std::string EpisodesCsv(const std::vector<JobResult>& jobs);
 
 // Per (model set, policy): the paper's numbers.
 struct GroupSummary {
   std::string model_set, policy;
   std::vector<std::string> candidate_labels;
+  ChooseMode choose = ChooseMode::kValue;
   int models = 0;
   double success_mean = 0, success_std = 0;  // % over models (population std)
   double return_mean = 0, return_std = 0;    // mean episode return, over models
@@ -36,8 +41,8 @@ struct GroupSummary {
   // against the baseline policy on the same models (-1 if no baseline)
   int reward_improved = -1;                  // mean return > baseline's
   int success_at_least = -1;                 // success >= baseline's
-  std::vector<double> win_fraction;          // share of steps won per candidate
-  double mean_value_gap = 0;
+  std::vector<double> win_fraction;          // share of steps won per candidate (empty when averaged)
+  double mean_value_gap = 0;                 // NaN (JSON null) when averaged
 };
 
 struct RunSummary {

@@ -1,5 +1,7 @@
-// The plugins a run config declares, opened and instantiated once, and the
-// candidate lists of its policies built from them.
+// The plugins a run config declares: their libraries opened once per process,
+// and sets of instances made from them. A plugin instance may keep state
+// (the ABI allows it), so no instance is shared between threads: each job of
+// `symx run` makes its own set with Instantiate().
 #pragma once
 
 #include <map>
@@ -16,8 +18,12 @@ namespace symx {
 class SymmetrySet {
  public:
   // Opens every declared plugin (a library named twice is loaded once) and
-  // creates its instance. Throws PluginError prefixed with the YAML location.
+  // creates one instance of each. Throws PluginError prefixed with the YAML
+  // location.
   static SymmetrySet Load(const RunConfig& config, int obs_dim, int act_dim);
+
+  // Fresh instances of the same plugins from the already open libraries.
+  SymmetrySet Instantiate() const;
 
   const SymmetryTransform& Get(const std::string& name) const;
   bool Has(const std::string& name) const { return by_name_.count(name) != 0; }
@@ -26,6 +32,14 @@ class SymmetrySet {
   const std::vector<std::unique_ptr<SymmetryTransform>>& transforms() const { return transforms_; }
 
  private:
+  struct Declared {
+    PluginConfig config;
+    std::shared_ptr<PluginLibrary> library;
+  };
+  void Add(const Declared& plugin);
+
+  std::vector<Declared> declared_;
+  int obs_dim_ = 0, act_dim_ = 0;
   std::vector<std::unique_ptr<SymmetryTransform>> transforms_;
   std::map<std::string, const SymmetryTransform*> by_name_;
 };
