@@ -5,7 +5,11 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "plugin_fixture.h"
+#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/evaluator.h"
 #include "temp_dir.h"
 #include "test_models.h"
@@ -70,7 +74,8 @@ TEST(SymmetryPolicy, AverageModeMeansTheMappedBackActions) {
   std::vector<float> actions(6);
   StepChoice choice;
   policy.Act(*model, obs.data(), 1, actions.data(), &choice);
-  EXPECT_EQ(choice.winner, 1);  // still recorded
+  EXPECT_EQ(choice.winner, kAllViews) << "every view acted: none is recorded as the winner";
+  EXPECT_EQ(choice.value_gap, 0.0f);
   EXPECT_THAT(actions, ::testing::ElementsAre(0.0f, 0.5f, 0.0f, 0.0f, 0.0f, 0.25f));
 }
 
@@ -207,6 +212,142 @@ TEST(Evaluator, StopsWhenAskedTo) {
   SymmetryPolicy base({}, ChooseMode::kValue, 15, 6);
   std::atomic<bool> stop{true};
   EXPECT_THROW(EvaluateJob(*model, base, EnvConfig{}, &stop), Interrupted);
+}
+
+// The mixer's action map mixes components and reads obs[2]: a[i] - w a[i+1].
+// Clipping only after mapping back (as the environment does) is wrong for it.
+class MixingActionMap : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir();
+    std::vector<float> value_w(15, 0.0f), act_w(6 * 15, 0.0f);
+    value_w[0] = 1.0f;  // the critic prefers the mixer's view (obs[0] + 1)
+    testing::SaveLinearModel(dir_ + "/m.pt", value_w, 0.0f, act_w, {3, -1, 0, 0, 0, 0});
+    model_ = ActorCriticModel::Load(dir_ + "/m.pt", 15, 6);
+    mixer_ = MakeTransform("mixer");
+    obs_.assign(15, 0.0f);
+    obs_[2] = 0.5f;  // w
+  }
+  std::vector<float> Act(ChooseMode mode) {
+    SymmetryPolicy policy({{"mixer", {mixer_.get()}}}, mode, 15, 6, kActionLow, kActionHigh);
+    std::vector<float> actions(6);
+    StepChoice choice;
+    policy.Act(*model_, obs_.data(), 1, actions.data(), &choice);
+    return actions;
+  }
+  std::string dir_;
+  std::unique_ptr<ActorCriticModel> model_;
+  std::unique_ptr<SymmetryTransform> mixer_;
+  std::vector<float> obs_;
+};
+
+TEST_F(MixingActionMap, ValueModeClipsInTheViewsFrameThenMapsBackAndClipsAgain) {
+  // view action (3, -1, 0, 0, 0, 0) -> clipped (2, -1, 0, 0, 0, 0) -> mapped (2.5, -1, 0, 0, 0, -1)
+  // -> clipped (2, -1, 0, 0, 0, -1). Mapping the unclipped action gives a5 = -1.5 instead.
+  EXPECT_THAT(Act(ChooseMode::kValue), ::testing::ElementsAre(2.0f, -1.0f, 0.0f, 0.0f, 0.0f, -1.0f));
+}
+
+TEST_F(MixingActionMap, AverageModeClipsEachViewTheSameWayUnclippedModeNot) {
+  // identity (2, -1, 0, 0, 0, 0) and mixer (2, -1, 0, 0, 0, -1), averaged
+  EXPECT_THAT(Act(ChooseMode::kAverage), ::testing::ElementsAre(2.0f, -1.0f, 0.0f, 0.0f, 0.0f, -0.5f));
+  // raw: identity (3, -1, ...) and mixer (3.5, -1, 0, 0, 0, -1.5), averaged; the env clips
+  EXPECT_THAT(Act(ChooseMode::kAverageUnclipped),
+              ::testing::ElementsAre(3.25f, -1.0f, 0.0f, 0.0f, 0.0f, -0.75f));
+}
+
+TEST(Evaluator, AverageModesRecordNoWinsAndNoValueGap) {
+  const std::string dir = testing::MakeTempDir();
+  testing::SaveRandomMlpModel(dir + "/mlp.pt", 2);
+  auto model = ActorCriticModel::Load(dir + "/mlp.pt", 15, 6);
+  auto rotate = MakeTransform("rotation");
+  EnvConfig env;
+  env.episodes = 2;
+  SymmetryPolicy policy({{"rotate", {rotate.get()}}}, ChooseMode::kAverage, 15, 6, kActionLow, kActionHigh);
+  for (const auto& e : EvaluateJob(*model, policy, env)) {
+    EXPECT_TRUE(e.wins.empty());
+    EXPECT_TRUE(std::isnan(e.mean_value_gap));
+  }
+}
+
+TEST(Evaluator, ANanActionNamesTheModelPolicyEpisodeAndStep) {
+  const std::string dir = testing::MakeTempDir();
+  // finite on the loader's all-zero check batch, NaN once the arm has moved
+  testing::SaveScriptModel(dir + "/nan.pt", R"(
+def value(self, obs):
+    return obs[:, 0] * 0.0
+
+def act(self, obs):
+    return torch.sqrt(0.0 - torch.abs(obs[:, 0:6]))
+)");
+  auto model = ActorCriticModel::Load(dir + "/nan.pt", 15, 6);
+  SymmetryPolicy base({}, ChooseMode::kValue, 15, 6, kActionLow, kActionHigh);
+  base.set_name("base");
+  EnvConfig env;
+  env.episodes = 1;
+  try {
+    EvaluateJob(*model, base, env);
+    FAIL() << "a NaN action was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), ::testing::AllOf(::testing::HasSubstr("policy 'base', episode 0, step 0: "),
+                                           ::testing::HasSubstr(dir + "/nan.pt"),
+                                           ::testing::HasSubstr("NaN")));
+  }
+  // a plugin that writes NaN: named by the loader, placed by the evaluator
+  auto faulty = MakeTransform("faulty", {{"nan", "action"}}, "bad");
+  testing::SaveLinearModel(dir + "/m.pt", std::vector<float>(15, 0.0f), 1.0f, std::vector<float>(90, 0.0f),
+                           {0, 0, 0, 0, 0, 0});
+  auto fine = ActorCriticModel::Load(dir + "/m.pt", 15, 6);
+  SymmetryPolicy bad({{"bad", {faulty.get()}}}, ChooseMode::kAverage, 15, 6, kActionLow, kActionHigh);
+  bad.set_name("with_bad");
+  env.episodes = 3;
+  env.batch = 1;
+  try {
+    EvaluateJob(*fine, bad, env);
+    FAIL() << "a NaN action was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), ::testing::AllOf(::testing::HasSubstr("policy 'with_bad', episode 0, step 0: "),
+                                           ::testing::HasSubstr("plugin 'bad'")));
+  }
+}
+
+// Real episodes of a shipped trained model against an independent step loop:
+// min distance over the steps, final distance, and success = min within 50 mm
+// (some of these episodes come within 50 mm and end outside it).
+TEST(Evaluator, SuccessAndDistancesOfRealEpisodesMatchAPlainStepLoop) {
+  const std::string file = SYMX_SOURCE_DIR "/models/exp1/a2c_seed002.pt";
+  auto model = ActorCriticModel::Load(file, 15, 6);
+  EnvConfig env;
+  env.episodes = 20;
+  env.seed = 1000;  // Experiment 1's episodes
+  env.batch = 1;    // one row per call in both loops: the same numbers to the bit
+  SymmetryPolicy base({}, ChooseMode::kValue, 15, 6, kActionLow, kActionHigh);
+  const auto results = EvaluateJob(*model, base, env);
+  ASSERT_EQ(results.size(), 20u);
+  int successes = 0, passed_by = 0;
+  for (int k = 0; k < 20; ++k) {
+    WidowXReachBatch sim(1);
+    sim.Reset(0, 1000, k);
+    std::vector<float> a(6);
+    float reward = 0;
+    double min_distance = std::numeric_limits<double>::infinity(), ret = 0;
+    for (int t = 0; t < kEpisodeSteps; ++t) {
+      model->Act(sim.observation(0), 1, a.data());
+      sim.Step(a.data(), &reward);
+      ret += reward;
+      min_distance = std::min(min_distance, sim.distance(0));
+    }
+    const bool success = min_distance <= 0.05;
+    EXPECT_EQ(results[k].min_distance, min_distance) << "episode " << k;
+    EXPECT_EQ(results[k].final_distance, sim.distance(0)) << "episode " << k;
+    EXPECT_EQ(results[k].success, success) << "episode " << k;
+    EXPECT_EQ(results[k].episode_return, ret) << "episode " << k;
+    successes += success;
+    passed_by += success && sim.distance(0) > 0.05;
+  }
+  // the data can tell success from "ends within 50 mm", and success from failure
+  EXPECT_GT(passed_by, 0);
+  EXPECT_GT(successes, passed_by);
+  EXPECT_LT(successes, 20);
 }
 
 }  // namespace
