@@ -15,6 +15,8 @@
 #include <thread>
 
 #include "symx/runtime/atomic_file.h"
+#include "symx/runtime/csv.h"
+#include "symx/runtime/output_lock.h"
 #include "temp_dir.h"
 #include "test_models.h"
 
@@ -94,8 +96,20 @@ TEST_F(RunCommandTest, WritesTheResultsFolder) {
     EXPECT_THAT(e.path().string(), Not(HasSubstr(".tmp.")));
   }
   // paired: the base episodes of model m0 are the same in a second run with another policy set
-  const std::string episodes = ReadFile(out + "/episodes.csv");
-  EXPECT_THAT(episodes, HasSubstr("test,"));
+  const Result second = Symx("run --policy reflection --policy base --output " + dir_ + "/second " + Config());
+  ASSERT_EQ(second.status, 0) << second.output;
+  const auto base_rows = [](const std::string& file) {
+    std::vector<std::vector<std::string>> rows;
+    const auto all = ParseCsv(ReadFile(file));
+    if (!all) return rows;
+    for (const auto& row : *all) {
+      if (row[1].find("m0.pt") != std::string::npos && row[2] == "base") rows.push_back(row);
+    }
+    return rows;
+  };
+  const auto first_rows = base_rows(out + "/episodes.csv");
+  ASSERT_EQ(first_rows.size(), 8u);
+  EXPECT_EQ(base_rows(dir_ + "/second/episodes.csv"), first_rows);
 }
 
 TEST_F(RunCommandTest, DrawsTheFiguresWithMatplotlib) {
@@ -189,6 +203,14 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   EXPECT_EQ(failing.status, 1);
   EXPECT_THAT(failing.output, HasSubstr("plugin 'bad': transform_action failed: deliberate failure"));
   EXPECT_FALSE(fs::exists(dir_ + "/results/episodes.csv"));
+  EXPECT_FALSE(fs::exists(dir_ + "/results/config.resolved.yaml")) << "no resolved config without results";
+
+  const Result nan = Symx("run --policy nan " + Config("  - {name: bad, library: faulty, params: {nan: action}}\n",
+                                                       "  nan: {candidates: [bad], choose: average}\n"));
+  EXPECT_EQ(nan.status, 1);
+  EXPECT_THAT(nan.output, ::testing::ContainsRegex("job test/m[01]/nan: policy 'nan', episodes 0-7, step 0: "
+                                                   "plugin 'bad': transform_action produced NaN or Inf"));
+  EXPECT_EQ(std::count(nan.output.begin(), nan.output.end(), '\n'), 2) << nan.output;  // header + error
 
   testing::WriteText(dir_ + "/models/m2.pt", "garbage");
   const Result model = Symx("run " + Config());
@@ -239,6 +261,182 @@ TEST_F(RunCommandTest, PluginsListsWhatItFinds) {
                               HasSubstr("mirror_x"), HasSubstr("wrong_abi      unusable: "),
                               HasSubstr("policy both"), HasSubstr("identity, reflect_y, rotate_base, rotate_base+reflect_y")));
   EXPECT_THAT(Symx("--version").output, HasSubstr("symx 0.1.0"));
+}
+
+std::string WithEnv(const std::string& config, const std::string& env) {
+  std::string text = ReadFile(config);
+  const auto end = text.find('\n');
+  return testing::WriteText(config, env + text.substr(end));
+}
+
+TEST_F(RunCommandTest, AStatefulPluginGivesTheSameEpisodesWithOneOrTwoThreads) {
+  const std::string config = Config("  - {name: st, library: stateful}\n  - {name: st2, library: stateful, params: {step: 0.02}}\n",
+                                    "  counted: {candidates: [st]}\n  counted_twice: {candidates: [st, st2, [st, st2]]}\n");
+  const Result one = Symx("run -j 1 --output " + dir_ + "/one " + config);
+  ASSERT_EQ(one.status, 0) << one.output;
+  const Result two = Symx("run -j 2 --output " + dir_ + "/two " + config);
+  ASSERT_EQ(two.status, 0) << two.output;
+  EXPECT_EQ(ReadFile(dir_ + "/two/episodes.csv"), ReadFile(dir_ + "/one/episodes.csv"));
+  EXPECT_EQ(ReadFile(dir_ + "/two/summary.json"), ReadFile(dir_ + "/one/summary.json"));
+  // and a job's numbers do not depend on which jobs ran before it in the process
+  const Result alone = Symx("run -j 1 --policy counted_twice --output " + dir_ + "/alone " + config);
+  ASSERT_EQ(alone.status, 0) << alone.output;
+  EXPECT_EQ(ReadFile(dir_ + "/alone/jobs/test__m1__counted_twice.csv"),
+            ReadFile(dir_ + "/one/jobs/test__m1__counted_twice.csv"));
+}
+
+TEST_F(RunCommandTest, AnotherBatchSizeOrChangedModelContentsRecompute) {
+  const std::string config = Config();
+  ASSERT_EQ(Symx("run " + config).status, 0);
+  WithEnv(config, "env: {start: fixed, episodes: 8, seed: 1, batch: 7}");
+  const Result batch = Symx("run " + config);
+  ASSERT_EQ(batch.status, 0) << batch.output;
+  EXPECT_THAT(batch.output, Not(HasSubstr("already done")));
+  EXPECT_THAT(Symx("run " + config).output, HasSubstr("6 already done"));
+  // same size, same modification time, other contents
+  const auto mtime = fs::last_write_time(dir_ + "/models/m0.pt");
+  testing::SaveRandomMlpModel(dir_ + "/models/m0.pt", 5);
+  fs::last_write_time(dir_ + "/models/m0.pt", mtime);
+  EXPECT_THAT(Symx("run " + config).output, HasSubstr("3 already done"));
+}
+
+TEST_F(RunCommandTest, AResumedRunWritesTheSameBytesAsAnUninterruptedOne) {
+  const std::string config = WithEnv(Config(), "env: {start: random_base, episodes: 12, seed: 4, batch: 5}");
+  ASSERT_EQ(Symx("run --output " + dir_ + "/whole " + config).status, 0);
+  ASSERT_EQ(Symx("run --output " + dir_ + "/parts " + config).status, 0);
+  fs::remove(dir_ + "/parts/jobs/test__m0__both.csv");
+  fs::remove(dir_ + "/parts/jobs/test__m1__base.csv");
+  testing::WriteText(dir_ + "/parts/jobs/test__m1__reflection.csv", "# fingerprint: truncated\n");
+  const Result resumed = Symx("run --output " + dir_ + "/parts " + config);
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr("3 already done"));
+  for (const char* file : {"/episodes.csv", "/summary.json", "/jobs/test__m0__both.csv"}) {
+    EXPECT_EQ(ReadFile(dir_ + "/parts" + file), ReadFile(dir_ + "/whole" + file)) << file;
+  }
+  // all resumed: still the same bytes
+  ASSERT_EQ(Symx("run --output " + dir_ + "/parts " + config).status, 0);
+  EXPECT_EQ(ReadFile(dir_ + "/parts/summary.json"), ReadFile(dir_ + "/whole/summary.json"));
+  EXPECT_EQ(ReadFile(dir_ + "/parts/episodes.csv"), ReadFile(dir_ + "/whole/episodes.csv"));
+}
+
+TEST_F(RunCommandTest, ASecondRunIntoTheSameFolderFailsAtOnceNamingTheHolder) {
+  const std::string config = Config();
+  const OutputLock held(dir_ + "/results");
+  const Result r = Symx("run " + config);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_THAT(r.output, HasSubstr(dir_ + "/results: in use by another run (pid " + std::to_string(::getpid()) + ": "));
+  EXPECT_EQ(std::count(r.output.begin(), r.output.end(), '\n'), 1) << r.output;
+  EXPECT_FALSE(fs::exists(dir_ + "/results/jobs/test__m0__base.csv"));
+}
+
+TEST_F(RunCommandTest, TheFolderHoldsOneRunsConfigSummaryEpisodesAndFigures) {
+  std::string text = ReadFile(Config());
+  text.replace(text.find("figures: false"), 14, "figures: true");
+  const std::string config = testing::WriteText(dir_ + "/run.yaml", text);
+  ASSERT_EQ(Symx("run " + config).status, 0);
+  const std::string out = dir_ + "/results";
+  ASSERT_TRUE(fs::exists(out + "/fig2_success.png"));
+  const std::string resolved = ReadFile(out + "/config.resolved.yaml");
+  const std::string summary = ReadFile(out + "/summary.json");
+  // a run that fails leaves the previous set whole: its config beside its summary
+  const std::string failing = dir_ + "/failing.yaml";
+  fs::copy_file(Config("  - {name: bad, library: faulty, params: {fail: action}}\n", "  broken: {candidates: [bad]}\n"),
+                failing);
+  const Result failed = Symx("run --output " + out + " " + failing);
+  ASSERT_EQ(failed.status, 1);
+  EXPECT_EQ(ReadFile(out + "/config.resolved.yaml"), resolved);
+  EXPECT_EQ(ReadFile(out + "/summary.json"), summary);
+  EXPECT_TRUE(fs::exists(out + "/fig2_success.png"));
+  // a subset run without figures must not leave the full run's figures beside its summary
+  const Result subset = Symx("run --policy base --no-figures " + config);
+  ASSERT_EQ(subset.status, 0) << subset.output;
+  EXPECT_FALSE(fs::exists(out + "/fig2_success.png"));
+  EXPECT_FALSE(fs::exists(out + "/fig3_reward.png"));
+  EXPECT_THAT(ReadFile(out + "/summary.json"), Not(HasSubstr("\"policy\": \"both\"")));
+}
+
+TEST_F(RunCommandTest, AModelPathWithACommaAndQuotesKeepsTheCsvAndResume) {
+  testing::SaveRandomMlpModel(dir_ + "/models/a,b \"c\".pt", 2);
+  const std::string config = Config();
+  ASSERT_EQ(Symx("run " + config).status, 0);
+  const auto rows = ParseCsv(ReadFile(dir_ + "/results/episodes.csv"));
+  ASSERT_TRUE(rows.has_value());
+  ASSERT_EQ(rows->size(), 1u + 3 * 3 * 8);
+  int named = 0;
+  for (const auto& row : *rows) {
+    EXPECT_EQ(row.size(), 11u);
+    named += row[1] == dir_ + "/models/a,b \"c\".pt";
+  }
+  EXPECT_EQ(named, 3 * 8);
+  EXPECT_THAT(Symx("run " + config).output, HasSubstr("9 jobs (3 models, 3 policies, 8 episodes each), 9 already done"));
+}
+
+TEST_F(RunCommandTest, TempFilesOfKilledRunsAreCleaned) {
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);  // its pid no longer runs: like a SIGKILLed symx
+  const std::string dead = "." + std::string("tmp.") + std::to_string(child) + ".7.0";
+  const std::string live = ".tmp." + std::to_string(::getpid()) + ".7.0";
+  fs::create_directories(dir_ + "/results/jobs");
+  for (const std::string& f : {"/results/summary.json" + dead, "/results/jobs/test__m0__base.csv" + dead,
+                               "/results/jobs/test__m1__base.csv" + live}) {
+    testing::WriteText(dir_ + f, "half");
+  }
+  ASSERT_EQ(Symx("run " + Config()).status, 0);
+  EXPECT_FALSE(fs::exists(dir_ + "/results/summary.json" + dead));
+  EXPECT_FALSE(fs::exists(dir_ + "/results/jobs/test__m0__base.csv" + dead));
+  EXPECT_TRUE(fs::exists(dir_ + "/results/jobs/test__m1__base.csv" + live)) << "a live writer's file stays";
+}
+
+TEST_F(RunCommandTest, AFigureThatCannotBeWrittenIsOneLineNamingTheCause) {
+  std::string text = ReadFile(Config());
+  text.replace(text.find("figures: false"), 14, "figures: true");
+  const std::string config = testing::WriteText(dir_ + "/run.yaml", text);
+  fs::create_directories(dir_ + "/results/fig2_success.png/occupied");  // the PNG's path is a folder
+  const Result r = Symx("run --no-progress " + config);
+  ASSERT_EQ(r.status, 0) << r.output;  // the results are written; the figures are a warning
+  EXPECT_THAT(r.output, HasSubstr("symx run: warning: no figures drawn: plot_results.py: " + dir_ +
+                                  "/results/fig2_success.png: Is a directory\n"));
+  EXPECT_THAT(r.output, Not(HasSubstr("Traceback")));
+  EXPECT_THAT(r.output, Not(HasSubstr("matplotlib")));
+  for (const auto& e : fs::recursive_directory_iterator(dir_ + "/results")) {
+    EXPECT_THAT(e.path().string(), Not(HasSubstr(".tmp.")));
+  }
+}
+
+TEST_F(RunCommandTest, AfterFreshAndCtrlCTheHintIsTheCommandThatResumes) {
+  const std::string config = Config("", "", 400);
+  const std::string log = dir_ + "/stderr.txt";
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    ::freopen("/dev/null", "w", stdout);
+    ::freopen(log.c_str(), "w", stderr);
+    ::execl(SYMX_BINARY, SYMX_BINARY, "run", "--fresh", "--threads", "1", config.c_str(), nullptr);
+    ::_exit(127);
+  }
+  const std::string jobs = dir_ + "/results/jobs";
+  for (int i = 0; i < 600; ++i) {
+    std::error_code ec;
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(jobs, ec)) files += e.path().extension() == ".csv";
+    if (files >= 1) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(WIFEXITED(status));
+  if (WEXITSTATUS(status) == 0) GTEST_SKIP() << "the run finished before the signal arrived";
+  ASSERT_EQ(WEXITSTATUS(status), 130);
+  const std::string message = ReadFile(log);
+  const std::string hint = "resume with: symx run --threads 1 " + config + "\n";
+  ASSERT_THAT(message, HasSubstr(hint));
+  EXPECT_THAT(message, Not(HasSubstr("--fresh")));
+  // the hint, run as printed, resumes
+  const std::string command = message.substr(message.find("resume with: symx ") + 18);
+  const Result resumed = Symx(command.substr(0, command.find('\n')));
+  ASSERT_EQ(resumed.status, 0) << resumed.output;
+  EXPECT_THAT(resumed.output, HasSubstr("already done"));
 }
 
 }  // namespace
