@@ -20,18 +20,32 @@ target_include_directories(symx_test_models PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_link_libraries(symx_test_models PRIVATE ${TORCH_LIBRARIES})
 target_compile_options(symx_test_models PRIVATE ${SYMX_WARNINGS})
 
-# plugins built only for the tests, among them deliberately broken ones
+# plugins built only for the tests, among them deliberately broken ones;
+# one per line, each tests/plugins/<name>.cc
 set(SYMX_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-foreach(plugin mirror_x faulty misnamed small_dims no_entry batch_bugs turn_to)
+set(SYMX_SIMPLE_TEST_PLUGINS
+  mirror_x
+  faulty
+  misnamed
+  small_dims
+  no_entry
+  batch_bugs
+  turn_to
+  stateful
+  mixer
+)
+foreach(plugin ${SYMX_SIMPLE_TEST_PLUGINS})
   symx_add_plugin(${plugin} SOURCES plugins/${plugin}.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 endforeach()
 symx_add_plugin(wrong_abi SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 target_compile_definitions(symx_plugin_wrong_abi PRIVATE SYMX_TEST_BAD_ABI)
 symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
-add_custom_target(symx_test_plugins DEPENDS
-  symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
-  symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size symx_plugin_batch_bugs symx_plugin_turn_to
+set(SYMX_TEST_PLUGIN_TARGETS symx_plugin_wrong_abi symx_plugin_wrong_size
   symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation)
+foreach(plugin ${SYMX_SIMPLE_TEST_PLUGINS})
+  list(APPEND SYMX_TEST_PLUGIN_TARGETS symx_plugin_${plugin})
+endforeach()
+add_custom_target(symx_test_plugins DEPENDS ${SYMX_TEST_PLUGIN_TARGETS})
 
 # definitions every runtime test may use
 set(SYMX_TEST_DEFINITIONS
@@ -40,7 +54,7 @@ set(SYMX_TEST_DEFINITIONS
   SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(SYMX_RUNTIME_TEST_LIBS symx_runtime symx_test_models)
-foreach(unit plugin_loader reflection rotation permutation policy model run_config verifier results)
+foreach(unit plugin_loader reflection rotation permutation policy model run_config verifier results worker_pool)
   symx_add_test(${unit}_test SOURCES ${unit}_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
   target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
   add_dependencies(${unit}_test symx_test_plugins)
