@@ -13,3 +13,10 @@ target_compile_definitions(runtime_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_P
 target_compile_options(runtime_bench PRIVATE ${SYMX_WARNINGS})
 add_dependencies(runtime_bench symx_plugin_reflection symx_plugin_rotation)
 endif()
+
+# isolate: true against in-process transforms (no LibTorch)
+add_executable(isolation_bench isolation_bench.cc)
+target_link_libraries(isolation_bench PRIVATE symx_plugins_host benchmark::benchmark)
+target_compile_definitions(isolation_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}")
+target_compile_options(isolation_bench PRIVATE ${SYMX_WARNINGS})
+add_dependencies(isolation_bench symx_plugin_reflection symx_plugin_server)

@@ -53,3 +53,18 @@ install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_results.py
   ${CMAKE_BINARY_DIR}/share/symx/plot_results.py COPYONLY)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)
+
+# isolate: true: a plugin instance in a child process (docs/isolation.md). The
+# server has no LibTorch; the host finds it at <bin>/../libexec/symx.
+add_executable(symx_plugin_server tools/plugin_server.cc)
+target_include_directories(symx_plugin_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src)
+target_link_libraries(symx_plugin_server PRIVATE ${CMAKE_DL_LIBS})
+target_compile_options(symx_plugin_server PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_plugin_server PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/libexec/symx)
+install(TARGETS symx_plugin_server RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/symx)
+add_library(symx_isolation STATIC src/isolated_plugin.cc)
+target_include_directories(symx_isolation PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_isolation PUBLIC symx_common)
+target_compile_options(symx_isolation PRIVATE ${SYMX_WARNINGS})
+add_dependencies(symx_isolation symx_plugin_server)
+target_link_libraries(symx_plugins_host PUBLIC symx_isolation)

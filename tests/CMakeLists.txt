@@ -54,3 +54,11 @@ add_dependencies(run_command_test symx_test_plugins symx)
 add_test(NAME sdk_out_of_tree
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sdk_out_of_tree_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(sdk_out_of_tree PROPERTIES TIMEOUT 600)
+
+# isolate: true (no LibTorch needed): the crashing plugin and the child-process host
+symx_add_plugin(crashing SOURCES plugins/crashing.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+symx_add_test(isolated_plugin_test SOURCES isolated_plugin_test.cc LIBS symx_plugins_host)
+target_include_directories(isolated_plugin_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(isolated_plugin_test PRIVATE ${SYMX_TEST_DEFINITIONS})
+add_dependencies(isolated_plugin_test symx_plugin_crashing symx_plugin_reflection symx_plugin_rotation
+  symx_plugin_server)
