@@ -2,13 +2,14 @@
 // transform_action on batches of 1, 100 and 1000 rows of 15 floats, in process
 // (SymmetryTransform) and in a child process (IsolatedPlugin: copy in, one
 // message each way, copy out). The ratio per batch is printed at the end.
-// Run: build/bin/isolation_bench
+// Run: build/bin/isolation_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <map>
 #include <memory>
 #include <random>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -69,16 +70,32 @@ BENCHMARK(BM_ObsIsolated)->Arg(1)->Arg(100)->Arg(1000);
 BENCHMARK(BM_ActionInProcess)->Arg(1)->Arg(100)->Arg(1000);
 BENCHMARK(BM_ActionIsolated)->Arg(1)->Arg(100)->Arg(1000);
 
-// Remembers the time per call of each benchmark so that main() can print ratios.
+// Spawning the server, loading the library, create(), then destroy and reap.
+void BM_StartAndStop(benchmark::State& state) {
+  const std::string path = Get().local->library().path();
+  for (auto _ : state) benchmark::DoNotOptimize(symx::IsolatedPlugin::Start("reflect_y", path, {}, kObs, kAct));
+}
+BENCHMARK(BM_StartAndStop)->Unit(benchmark::kMillisecond);
+
+// Remembers the time per call of each benchmark (the median, with
+// --benchmark_repetitions) so that main() can print ratios.
 class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     ConsoleReporter::ReportRuns(runs);
     for (const auto& run : runs) {
-      if (run.run_type == Run::RT_Iteration) ns[run.benchmark_name()] = run.GetAdjustedRealTime();
+      const std::string name = run.run_name.str();
+      if (run.run_type == Run::RT_Iteration && !median_.count(name)) ns[name] = run.GetAdjustedRealTime();
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median") {
+        ns[name] = run.GetAdjustedRealTime();
+        median_.insert(name);
+      }
     }
   }
   std::map<std::string, double> ns;
+
+ private:
+  std::set<std::string> median_;
 };
 
 }  // namespace
@@ -99,6 +116,9 @@ int main(int argc, char** argv) {
                     (remote - local) / 1000.0);
       }
     }
+  }
+  if (reporter.ns["BM_StartAndStop"] > 0) {
+    std::printf("  starting and stopping one isolated instance: %.2f ms\n", reporter.ns["BM_StartAndStop"]);  // in its unit, ms
   }
   return 0;
 }

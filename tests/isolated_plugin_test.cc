@@ -180,6 +180,13 @@ TEST(IsolatedPlugin, ACrashInCreateIsReportedByStart) {
             "plugin 'c': hung in create (killed after 0.2 s)");
 }
 
+TEST(IsolatedPlugin, ALibraryThatCrashesWhileLoadingIsNamed) {
+  ASSERT_EQ(setenv("SYMX_TEST_CRASH_ON_LOAD", "1", 1), 0);  // read by the child's copy of the environment
+  const std::string message = ErrorOf([] { StartCrashing("l", {}); });
+  unsetenv("SYMX_TEST_CRASH_ON_LOAD");
+  EXPECT_EQ(message, "plugin 'l': crashed while loading (SIGSEGV)");
+}
+
 TEST(IsolatedPlugin, ARefusedCreateSaysWhatTheInProcessLoaderSays) {
   const Params bad = {{"action_negate", "6"}};
   const std::string local = ErrorOf([&] {
@@ -219,7 +226,8 @@ TEST(IsolatedPlugin, AChildKilledFromOutsideIsReportedAndSigpipeSparesTheHost) {
   auto p = StartCrashing("k", {});
   const pid_t child = p->pid();
   ASSERT_EQ(kill(child, SIGKILL), 0);
-  // wait until it is a zombie, so that the request meets a closed socket (EPIPE, not SIGPIPE)
+  // wait until it is a zombie, so that the request meets a closed socket: EPIPE, and no SIGPIPE
+  // (MSG_NOSIGNAL; Linux raises none for SEQPACKET anyway, but the host must live either way)
   for (int i = 0; i < 500; ++i) {
     std::ifstream stat("/proc/" + std::to_string(child) + "/stat");
     std::string pid_text, comm, state;

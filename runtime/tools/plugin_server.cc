@@ -212,6 +212,12 @@ class Server {
 
 }  // namespace
 
+// In the sanitizer build (SYMX_SANITIZE) ASan would catch a plugin's SIGSEGV and
+// exit with status 1; let the signal kill us so that the host names it.
+extern "C" __attribute__((visibility("default"), used)) const char* __asan_default_options() {
+  return "handle_segv=0:handle_sigbus=0:handle_sigfpe=0:handle_sigill=0:handle_abort=0";
+}
+
 int main(int argc, char** argv) {
   // The host handles Ctrl-C and ends us by closing the socket; a dead socket is an error, not a signal.
   signal(SIGINT, SIG_IGN);

@@ -3,7 +3,8 @@
 //   fault: segv | abort | exit | hang | garbage | error   (default: none)
 //   in:    obs | action | create | destroy                (default: obs)
 //   after: how many calls of that kind succeed first      (default: 0)
-// garbage writes NaN bit patterns into the output; error reports a message that
+// With SYMX_TEST_CRASH_ON_LOAD set, its static initializer segfaults (a library
+// that dies while loading). garbage writes NaN bit patterns into the output; error reports a message that
 // holds newlines and is longer than the error buffer.
 #include <atomic>
 #include <chrono>
@@ -20,6 +21,11 @@ namespace {
 
 // An address the compiler cannot see is invalid, so the store really happens (no trap instruction).
 volatile uintptr_t g_bad_address = 16;
+
+const bool g_loaded = [] {
+  if (std::getenv("SYMX_TEST_CRASH_ON_LOAD") != nullptr) *reinterpret_cast<volatile int*>(g_bad_address) = 1;
+  return true;
+}();
 
 class Crashing {
  public:
