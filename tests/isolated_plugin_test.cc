@@ -160,7 +160,8 @@ TEST(IsolatedPlugin, AnExitInsideACallSaysTheStatus) {
 }
 
 TEST(IsolatedPlugin, AHungCallIsKilledAfterTheTimeout) {
-  auto p = StartCrashing("slow", {{"fault", "hang"}}, 0.3);
+  auto p = StartCrashing("slow", {{"fault", "hang"}});
+  p->set_timeout(0.3);
   const pid_t child = p->pid();
   const auto obs = Random(kObs, 2);
   std::vector<float> out(kObs);

@@ -32,6 +32,9 @@ using Clock = std::chrono::steady_clock;
 constexpr size_t kInitialShm = 64 * 1024;
 constexpr size_t kAlign = 64;
 constexpr double kExitGraceS = 5.0;  // for the child to finish after EOF or a crash
+// Loading gets at least this long whatever the call timeout, so that a short
+// timeout does not mistake a slow start (a loaded machine, ASan) for a hang.
+constexpr double kMinLoadTimeoutS = 10.0;
 
 size_t AlignUp(size_t n, size_t a) { return (n + a - 1) / a * a; }
 
@@ -140,7 +143,10 @@ void IsolatedPlugin::Spawn(const IsolatedPluginOptions& options) {
   posix_spawn_file_actions_adddup2(&fa, src[1], wire::kShmFd);
   if (src[2] >= 0) posix_spawn_file_actions_adddup2(&fa, src[2], wire::kLibraryFd);
   // nothing else crosses, even descriptors some library opened without O_CLOEXEC
+  // (the server closes them too, for a libc without addclosefrom)
+#if defined(__GLIBC__) && __GLIBC_PREREQ(2, 34)
   posix_spawn_file_actions_addclosefrom_np(&fa, src[2] >= 0 ? wire::kLibraryFd + 1 : wire::kLibraryFd);
+#endif
   // a clean signal state: the host's worker threads may block or ignore signals
   sigset_t none, defaults;
   sigemptyset(&none);
@@ -161,7 +167,7 @@ void IsolatedPlugin::Spawn(const IsolatedPluginOptions& options) {
                       Errno(rc));
   }
   wire::Reply hello;
-  Exchange(nullptr, 0, "loading", &hello);
+  Exchange(nullptr, 0, "loading", std::max(timeout_s_, kMinLoadTimeoutS), &hello);
   if (hello.status != wire::kOk) throw PluginError(who + ": " + Clean(hello.message));
   flags_ = hello.flags;
   state_dependent_ = hello.state_dependent != 0;
@@ -184,7 +190,7 @@ void IsolatedPlugin::Create(const std::vector<std::pair<std::string, std::string
   req.act_dim = act_dim_;
   req.shm_size = shm_size_;
   wire::Reply r;
-  Exchange(&req, sizeof(req), "create", &r);
+  Exchange(&req, sizeof(req), "create", timeout_s_, &r);
   switch (r.status) {
     case wire::kOk:
       created_ = true;
@@ -235,22 +241,23 @@ void IsolatedPlugin::EnsureSize(size_t bytes) {
   shm_size_ = size;
 }
 
-void IsolatedPlugin::Exchange(const void* req, size_t req_size, const char* call, void* reply) {
+void IsolatedPlugin::Exchange(const void* req, size_t req_size, const char* call, double timeout_s,
+                              void* reply) {
   if (req != nullptr) {
     ssize_t n;
     do {
       n = ::send(socket_, req, req_size, MSG_NOSIGNAL);  // a dead child: EPIPE, no SIGPIPE
     } while (n < 0 && errno == EINTR);
-    if (n != static_cast<ssize_t>(req_size)) Die(call, false);
+    if (n != static_cast<ssize_t>(req_size)) Die(call, -1);
   }
-  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s_);
+  const auto deadline = Clock::now() + std::chrono::duration<double>(timeout_s);
   for (;;) {
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now()).count();
-    if (left <= 0) Die(call, true);
+    if (left <= 0) Die(call, timeout_s);
     pollfd pfd{socket_, POLLIN, 0};
     const int rc = ::poll(&pfd, 1, static_cast<int>(std::min<int64_t>(left + 1, 1 << 30)));
     if (rc < 0 && errno == EINTR) continue;
-    if (rc < 0) Die(call, false);
+    if (rc < 0) Die(call, -1);
     if (rc == 0) continue;  // the deadline check above decides
     break;
   }
@@ -259,19 +266,19 @@ void IsolatedPlugin::Exchange(const void* req, size_t req_size, const char* call
   do {
     n = ::recv(socket_, r, sizeof(wire::Reply), 0);
   } while (n < 0 && errno == EINTR);
-  if (n < static_cast<ssize_t>(wire::kReplyHeader)) Die(call, false);  // EOF: the child is gone
+  if (n < static_cast<ssize_t>(wire::kReplyHeader)) Die(call, -1);  // EOF: the child is gone
   const size_t text = static_cast<size_t>(n) - wire::kReplyHeader;
   r->message[std::min(text, wire::kErrorSize - 1)] = '\0';
 }
 
-void IsolatedPlugin::Die(const char* call, bool hung) {
+void IsolatedPlugin::Die(const char* call, double hung_after_s) {
   const std::string where = std::strcmp(call, "loading") == 0 ? "while loading" : std::string("in ") + call;
   ::close(socket_);
   socket_ = -1;
-  if (hung) {
+  if (hung_after_s >= 0) {
     ::kill(pid_, SIGKILL);
     Reap(kExitGraceS);
-    dead_ = "plugin '" + name_ + "': hung " + where + " (killed after " + Seconds(timeout_s_) + " s)";
+    dead_ = "plugin '" + name_ + "': hung " + where + " (killed after " + Seconds(hung_after_s) + " s)";
   } else {
     Reap(kExitGraceS);
     if (!reaped_status_known_) {
@@ -336,7 +343,7 @@ void IsolatedPlugin::Call(uint32_t op, const char* call, Slot in0, Slot in1, flo
   req.in1 = off1;
   req.out = off_out;
   wire::Reply r;
-  Exchange(&req, sizeof(req), call, &r);
+  Exchange(&req, sizeof(req), call, timeout_s_, &r);
   if (r.status == wire::kError) {
     throw PluginError("plugin '" + name_ + "': " + call + " failed: " + Clean(r.message));
   }

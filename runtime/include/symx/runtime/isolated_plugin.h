@@ -24,7 +24,8 @@
 namespace symx {
 
 struct IsolatedPluginOptions {
-  // A call (or loading, or create) that takes longer kills the child.
+  // A call (or create) that takes longer kills the child. Loading the library
+  // gets at least 10 s.
   double timeout_s = 30.0;
   // When >= 0: an open descriptor of the library file, already checked by the
   // host; the child loads exactly that file (library_path then only names it).
@@ -60,6 +61,12 @@ class IsolatedPlugin {
   void TransformObsWith(const float* reference, const float* obs, float* out, int64_t rows);
   void TransformAction(const float* obs, const float* action, float* out, int64_t rows);
 
+  // Changes the call timeout from now on (IsolatedPluginOptions::timeout_s).
+  void set_timeout(double seconds) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    timeout_s_ = seconds;
+  }
+
   bool state_dependent() const { return state_dependent_; }  // from the descriptor, read in the child
   uint32_t flags() const { return flags_; }
   const std::string& name() const { return name_; }
@@ -77,9 +84,10 @@ class IsolatedPlugin {
   void Call(uint32_t op, const char* call, Slot in0, Slot in1, float* out, size_t out_floats,
             int64_t rows, int out_dim);
   void EnsureSize(size_t bytes);
-  // Sends req and waits for the reply; on a dead or hung child records and throws.
-  void Exchange(const void* req, size_t req_size, const char* call, void* reply);
-  [[noreturn]] void Die(const char* call, bool hung);
+  // Sends req and waits up to timeout_s for the reply; on a dead or hung child records and throws.
+  void Exchange(const void* req, size_t req_size, const char* call, double timeout_s, void* reply);
+  // hung_after_s >= 0: the call passed that deadline; otherwise the child died by itself.
+  [[noreturn]] void Die(const char* call, double hung_after_s);
   void Reap(double grace_s);  // waits for the child, killing it after grace_s
 
   std::string name_, path_;
