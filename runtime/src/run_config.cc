@@ -1,8 +1,11 @@
 #include "symx/runtime/run_config.h"
 
+#include <limits.h>
+
 #include <algorithm>
-#include <filesystem>
 #include <cctype>
+#include <cstdio>
+#include <filesystem>
 #include <set>
 
 #include "symx/runtime/paths.h"
@@ -11,6 +14,25 @@ namespace symx {
 namespace fs = std::filesystem;
 
 namespace {
+
+// measured with `symx run` (max RSS against episodes and batch): an episode's
+// results with their CSV text, and one slot of a batch (simulation, policy
+// buffers, model activations)
+constexpr double kBytesPerEpisode = 300;
+constexpr double kBytesPerBatchSlot = 4096;
+
+// "1.2 GiB"
+std::string Bytes(double bytes) {
+  const char* units[] = {"bytes", "KiB", "MiB", "GiB", "TiB"};
+  int u = 0;
+  while (bytes >= 1024 && u < 4) {
+    bytes /= 1024;
+    ++u;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), u ? "%.1f %s" : "%.0f %s", bytes, units[u]);
+  return buf;
+}
 
 // a plugin parameter value: a scalar's text or a list's items joined by spaces
 std::string ParamText(const YamlValue& v) {
@@ -58,9 +80,31 @@ EnvConfig ReadEnv(const YamlValue& value) {
   }
   env.episodes = m.Get<int>("episodes", 100);
   if (env.episodes < 1) m.Child("episodes").Fail("expected at least 1 episode");
+  if (env.episodes > kMaxEpisodes) {
+    m.Child("episodes").Fail(std::to_string(env.episodes) + " episodes per job would need about " +
+                             Bytes(static_cast<double>(env.episodes) * kBytesPerEpisode) +
+                             " to hold their results (limit " + std::to_string(kMaxEpisodes) +
+                             " per job; spread the episodes over several runs or seeds)");
+  }
   env.seed = m.Get<uint64_t>("seed", 0);
   env.batch = m.Get<int>("batch", 0);
   if (env.batch < 0) m.Child("batch").Fail("expected 0 (all episodes at once) or a positive batch size");
+  const int at_once = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;
+  if (at_once > kMaxBatch) {
+    const std::string need = Bytes(static_cast<double>(at_once) * kBytesPerBatchSlot);
+    const std::string fix = " (limit " + std::to_string(kMaxBatch) + " at once; set env.batch to at most " +
+                            std::to_string(kMaxBatch) + ")";
+    if (env.batch > 0) {
+      m.Child("batch").Fail("stepping " + std::to_string(at_once) + " episodes at once would need about " +
+                            need + " per worker thread" + fix);
+    }
+    // batch 0 (the default) steps all episodes at once: the key to set is env.batch
+    const std::optional<YamlValue> batch = m.Find("batch");
+    const YamlValue& where = batch ? *batch : m.value();
+    YamlValue(where.node(), std::make_shared<std::string>(where.file()), "env.batch")
+        .Fail("0 steps all " + std::to_string(at_once) + " episodes at once, which would need about " + need +
+              " per worker thread" + fix);
+  }
   return env;
 }
 
@@ -155,13 +199,38 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
   return policies;
 }
 
+// Job files are <set>__<model stem>__<policy>.csv (JobFileName in results.cc)
+// and are written through "<name>.tmp.<pid>.<thread>.<n>": all of it must fit
+// in one file name, or the job would fail only after it ran.
+void CheckJobFileNames(const RunConfig& c, const YamlMap& top) {
+  const std::size_t limit = NAME_MAX - kTempSuffixRoom;
+  for (const auto& policy : c.policies) {
+    for (const auto& set : c.model_sets) {
+      if (std::find(policy.model_sets.begin(), policy.model_sets.end(), set.name) == policy.model_sets.end()) {
+        continue;
+      }
+      for (const auto& file : set.files) {
+        const std::string name = set.name + "__" + fs::path(file).stem().string() + "__" + policy.name + ".csv";
+        if (name.size() > limit) {
+          const YAML::Node& root = top.value().node();
+          const YamlValue where(root["policies"][policy.name], std::make_shared<std::string>(c.file),
+                                "policies." + policy.name);
+          where.Fail("job file name '" + name + "' is " + std::to_string(name.size()) + " bytes; at most " +
+                     std::to_string(limit) + " fit in a file name (NAME_MAX " + std::to_string(NAME_MAX) +
+                     ", less room for a temporary suffix): shorten the model set, model file or policy name");
+        }
+      }
+    }
+  }
+}
+
 }  // namespace
 
-RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
-  const YamlDocument doc = YamlDocument::Load(path);
+RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const std::string& dir,
+                        ConfigUse use) {
   RunConfig c;
-  c.file = path;
-  c.dir = fs::absolute(fs::path(path)).parent_path().lexically_normal().string();
+  c.file = file;
+  c.dir = dir;
   YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
                            "threads", "figures"});
   const bool run = use == ConfigUse::kRun;
@@ -170,7 +239,10 @@ RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
   if (auto pp = top.Find("plugin_path")) {
     for (const std::string& d : pp->AsList<std::string>()) {
       const std::string resolved = ResolvePath(d, c.dir);
-      if (!fs::is_directory(resolved)) pp->Fail("plugin folder '" + d + "' does not exist (resolved to " + resolved + ")");
+      std::error_code ec;
+      if (!fs::is_directory(resolved, ec)) {
+        pp->Fail("plugin folder '" + d + "' does not exist (resolved to " + resolved + ")");
+      }
       c.plugin_path.push_back(resolved);
     }
   }
@@ -191,11 +263,40 @@ RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
     for (const auto& p : c.policies) found = found || p.name == c.baseline;
     if (!found) top.Child("baseline").Fail("no policy named '" + c.baseline + "'");
   }
-  if (run || top.Has("output")) c.output = ResolvePath(top.Get<std::string>("output"), c.dir);
+  if (run || top.Has("output")) {
+    const YamlValue output = top.Child("output");
+    c.output = ResolvePath(output.As<std::string>(), c.dir);
+    const std::string problem = OutputFolderProblem(output.As<std::string>(), c.output, c.dir);
+    if (!problem.empty()) output.Fail(problem);
+  }
   c.threads = top.Get<int>("threads", 2);
-  if (c.threads < 1) top.Child("threads").Fail("expected at least 1 thread");
+  if (c.threads < 1 || c.threads > kMaxThreads) {
+    top.Child("threads").Fail("expected 1 to " + std::to_string(kMaxThreads) + " worker threads, got " +
+                              std::to_string(c.threads));
+  }
   c.figures = top.Get<bool>("figures", true);
+  CheckJobFileNames(c, top);
   return c;
+}
+
+RunConfig LoadRunConfig(const std::string& path, ConfigUse use) {
+  const YamlDocument doc = YamlDocument::Load(path);
+  std::error_code ec;
+  fs::path absolute = fs::absolute(fs::path(path), ec);
+  if (ec) throw ConfigError(path + ": cannot resolve the config's folder: " + ec.message());
+  return ReadRunConfig(doc, path, absolute.parent_path().lexically_normal().string(), use);
+}
+
+std::string OutputFolderProblem(const std::string& given, const std::string& resolved, const std::string& config_dir) {
+  if (given.empty()) return "expected a results folder, got ''";
+  if (fs::path(resolved).lexically_normal() == fs::path(config_dir).lexically_normal() ||
+      fs::path(resolved + "/").lexically_normal() == fs::path(config_dir + "/").lexically_normal()) {
+    return "'" + given + "' is the config's own folder; name a results folder inside it (e.g. results)";
+  }
+  std::error_code ec;
+  const fs::file_status st = fs::status(resolved, ec);
+  if (!ec && fs::exists(st) && !fs::is_directory(st)) return "'" + given + "' exists and is not a folder";
+  return "";
 }
 
 std::string ResolvedConfigYaml(const RunConfig& c) {
@@ -213,7 +314,7 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   out << YAML::Key << "models" << YAML::Value << YAML::BeginMap;
   for (const auto& s : c.model_sets) {
     out << YAML::Key << s.name << YAML::Value << YAML::BeginSeq;
-    for (const auto& f : s.files) out << f;
+    for (const auto& f : s.files) out << GlobEscape(f);  // reads back as these files, whatever their names
     out << YAML::EndSeq;
   }
   out << YAML::EndMap;

@@ -1,10 +1,18 @@
 #include "symx/runtime/yaml_reader.h"
 
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <map>
 #include <set>
+#include <sstream>
 
-#include "symx/runtime/atomic_file.h"
+#include <yaml-cpp/eventhandler.h>
 
 namespace symx {
 namespace {
@@ -97,7 +105,7 @@ template std::vector<uint64_t> YamlValue::AsList<uint64_t>() const;
 
 std::vector<std::pair<std::string, YamlValue>> YamlValue::Entries() const {
   if (!node_.IsMap()) Fail("expected a map");
-  CheckUniqueKeys();
+  CheckUniqueKeys();  // also checks that every key is a scalar
   std::vector<std::pair<std::string, YamlValue>> out;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     const std::string key = it->first.Scalar();
@@ -109,6 +117,12 @@ std::vector<std::pair<std::string, YamlValue>> YamlValue::Entries() const {
 void YamlValue::CheckUniqueKeys() const {
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
+    if (!it->first.IsScalar()) {
+      // `[a]: 1` or `{a: 1}: 2`: yaml-cpp allows it, Scalar() would give ''
+      YamlValue(it->first, file_, path_)
+          .Fail(std::string("a key must be a scalar (a name), got ") +
+                (it->first.IsMap() ? "a map" : it->first.IsSequence() ? "a list" : "nothing"));
+    }
     if (!seen.insert(it->first.Scalar()).second) {
       YamlValue(it->first, file_, path_).Fail("key '" + it->first.Scalar() + "' appears twice");
     }
@@ -147,25 +161,154 @@ YamlValue YamlMap::Child(const std::string& key) const {
   return *v;
 }
 
+namespace {
+
+std::string At(const std::string& name, const YAML::Mark& mark) {
+  return name + ":" + std::to_string(mark.line + 1) + ": ";
+}
+
+// A first, streaming pass over the parser's events, before any tree is built:
+// one document only, nesting and size bounded. Aliases count as the nodes they
+// stand for, so `[*a, *a, ...]` chains cannot blow up the reader's walks.
+class BoundsCheck : public YAML::EventHandler {
+ public:
+  explicit BoundsCheck(const std::string& name) : name_(name) {}
+
+  void OnDocumentStart(const YAML::Mark& mark) override {
+    if (++documents_ > 1) {
+      throw ConfigError(At(name_, mark) + "a second YAML document (after '---'): a config is one document");
+    }
+  }
+  void OnDocumentEnd() override {}
+  void OnNull(const YAML::Mark& mark, YAML::anchor_t anchor) override { Leaf(mark, anchor); }
+  void OnScalar(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor, const std::string&) override {
+    Leaf(mark, anchor);
+  }
+  void OnAlias(const YAML::Mark& mark, YAML::anchor_t anchor) override {
+    const auto it = anchors_.find(anchor);
+    const Size size = it == anchors_.end() ? Size{1, 0} : it->second;
+    CheckDepth(mark, stack_.size() + size.height);
+    Count(mark, size.nodes);
+    Attach(size);
+  }
+  void OnSequenceStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                       YAML::EmitterStyle::value) override {
+    Open(mark, anchor);
+  }
+  void OnSequenceEnd() override { Close(); }
+  void OnMapStart(const YAML::Mark& mark, const std::string&, YAML::anchor_t anchor,
+                  YAML::EmitterStyle::value) override {
+    Open(mark, anchor);
+  }
+  void OnMapEnd() override { Close(); }
+
+ private:
+  struct Size {
+    uint64_t nodes;   // with aliases expanded
+    size_t height;    // levels of collections below and including this node
+  };
+  struct OpenNode {
+    YAML::anchor_t anchor;
+    Size size;
+  };
+
+  void CheckDepth(const YAML::Mark& mark, size_t depth) const {
+    if (depth > kYamlMaxDepth) {
+      throw ConfigError(At(name_, mark) + "nesting too deep (limit " + std::to_string(kYamlMaxDepth) + " levels)");
+    }
+  }
+  // counts nodes as they arrive (an alias as all it stands for)
+  void Count(const YAML::Mark& mark, uint64_t nodes) {
+    total_ += nodes;
+    if (total_ > kYamlMaxNodes) {
+      throw ConfigError(At(name_, mark) + "too many YAML nodes (limit " + std::to_string(kYamlMaxNodes) +
+                        ", an alias counted as the nodes it stands for)");
+    }
+  }
+  // adds a finished node's size to the collection it is in
+  void Attach(Size size) {
+    if (stack_.empty()) return;
+    stack_.back().size.nodes += size.nodes;
+    stack_.back().size.height = std::max(stack_.back().size.height, size.height + 1);
+  }
+  void Leaf(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    if (anchor) anchors_[anchor] = Size{1, 0};
+    Count(mark, 1);
+    Attach(Size{1, 0});
+  }
+  void Open(const YAML::Mark& mark, YAML::anchor_t anchor) {
+    CheckDepth(mark, stack_.size() + 1);
+    Count(mark, 1);
+    stack_.push_back(OpenNode{anchor, Size{1, 1}});
+  }
+  void Close() {
+    const OpenNode done = stack_.back();
+    stack_.pop_back();
+    if (done.anchor) anchors_[done.anchor] = done.size;
+    Attach(done.size);
+  }
+
+  const std::string& name_;
+  int documents_ = 0;
+  uint64_t total_ = 0;
+  std::vector<OpenNode> stack_;
+  std::map<YAML::anchor_t, Size> anchors_;
+};
+
+}  // namespace
+
 YamlDocument YamlDocument::Parse(const std::string& text, const std::string& name) {
   YamlDocument doc;
   doc.file_ = std::make_shared<std::string>(name);
   try {
+    {
+      std::istringstream in(text);
+      YAML::Parser parser(in);
+      BoundsCheck check(name);
+      while (parser.HandleNextDocument(check)) {
+      }
+    }
     doc.root_ = YAML::Load(text);
   } catch (const YAML::ParserException& e) {
     throw ConfigError(name + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(name + ": YAML error: " + e.msg);
   }
   return doc;
 }
 
-YamlDocument YamlDocument::Load(const std::string& path) {
-  std::string text;
-  try {
-    text = ReadFile(path);
-  } catch (const std::runtime_error&) {
-    throw ConfigError(path + ": cannot open file");
+std::string ReadConfigText(const std::string& path) {
+  // O_NONBLOCK: opening a FIFO with no writer must not hang; cleared below
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK);
+  if (fd < 0) {
+    throw ConfigError(path + ": cannot open file" + (errno == ENOENT ? "" : std::string(": ") + std::strerror(errno)));
   }
-  return Parse(text, path);
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) throw ConfigError(path + ": cannot open file: " + std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) throw ConfigError(path + ": is a folder, not a config file");
+  const std::string limit = std::to_string(kMaxConfigBytes >> 20) + " MiB";
+  if (S_ISREG(st.st_mode) && static_cast<uint64_t>(st.st_size) > kMaxConfigBytes) {
+    throw ConfigError(path + ": config file is " + std::to_string(st.st_size) + " bytes, larger than " + limit);
+  }
+  ::fcntl(fd, F_SETFL, ::fcntl(fd, F_GETFL) & ~O_NONBLOCK);
+  // not a regular file (a pipe, /dev/zero): read at most the bound, plus one byte to notice more
+  std::string text;
+  char buf[65536];
+  while (text.size() <= kMaxConfigBytes) {
+    const ssize_t n = ::read(fd, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
+    if (n < 0) throw ConfigError(path + ": cannot read: " + std::strerror(errno));
+    if (n == 0) break;
+    text.append(buf, static_cast<size_t>(n));
+  }
+  if (text.size() > kMaxConfigBytes) throw ConfigError(path + ": config is larger than " + limit);
+  return text;
 }
+
+YamlDocument YamlDocument::Load(const std::string& path) { return Parse(ReadConfigText(path), path); }
 
 }  // namespace symx

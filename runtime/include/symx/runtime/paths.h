@@ -10,7 +10,12 @@ namespace symx {
 std::string ResolvePath(const std::string& path, const std::string& dir);
 
 // Expands a glob (or plain path) relative to `dir`; regular files only, sorted.
+// A pattern that names an existing file exactly is that file (`model[1].pt`).
 std::vector<std::string> ExpandGlob(const std::string& pattern, const std::string& dir);
+
+// `path` with the glob characters * ? [ ] and \ escaped: a pattern that
+// ExpandGlob reads back as exactly this file.
+std::string GlobEscape(const std::string& path);
 
 // The folder of the running executable (empty if unknown): plugins and the
 // figure script are found relative to it in the build and install trees.

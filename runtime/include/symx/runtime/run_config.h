@@ -5,6 +5,7 @@
 // against the config file's folder.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -61,8 +62,25 @@ struct RunConfig {
 // output folder; `symx verify` and `symx plugins` need only the plugins.
 enum class ConfigUse { kRun, kPluginsOnly };
 
+// Bounds on the work a config asks for (docs/configs.md): a larger value is a
+// ConfigError naming the key and the memory it would need.
+constexpr int kMaxThreads = 256;        // `threads:` and -j
+constexpr int kMaxEpisodes = 1000000;   // env.episodes, per job
+constexpr int kMaxBatch = 100000;       // episodes stepped at once (env.batch, or all if 0)
+constexpr std::size_t kTempSuffixRoom = 40;  // of NAME_MAX, kept for ".tmp.<pid>.<thread>.<n>"
+
 // Reads and checks a run config. Throws ConfigError.
 RunConfig LoadRunConfig(const std::string& path, ConfigUse use = ConfigUse::kRun);
+
+// The same checks on a parsed document: `file` names it in messages, relative
+// paths resolve against `dir` (absolute). LoadRunConfig is Load + this.
+RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const std::string& dir,
+                        ConfigUse use = ConfigUse::kRun);
+
+// Why `resolved` (given as `given`) cannot be a results folder, or "" if it
+// can: empty, the config's own folder, or an existing file.
+std::string OutputFolderProblem(const std::string& given, const std::string& resolved,
+                                const std::string& config_dir);
 
 // The resolved config (absolute paths, expanded model lists) as YAML.
 std::string ResolvedConfigYaml(const RunConfig& config);

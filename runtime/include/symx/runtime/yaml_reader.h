@@ -9,6 +9,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cstddef>
+#include <cstdint>
 #include <initializer_list>
 #include <memory>
 #include <optional>
@@ -89,8 +91,19 @@ class YamlMap {
   std::vector<std::string> accepted_;
 };
 
+// Bounds on what a config may ask of the reader (docs/configs.md).
+constexpr uint64_t kMaxConfigBytes = 16ull << 20;  // 16 MiB, checked before parsing
+constexpr size_t kYamlMaxDepth = 64;               // nesting levels of maps and lists
+constexpr uint64_t kYamlMaxNodes = 1000000;        // nodes, aliases expanded
+
+// A config file's text, at most kMaxConfigBytes: a larger regular file is
+// refused before reading, anything else (a pipe, /dev/zero) is read only up to
+// the bound. Throws ConfigError ("file: cannot open file", "...: larger than 16 MiB").
+std::string ReadConfigText(const std::string& path);
+
 // A parsed file. Load() fails with "file: cannot open" or
-// "file:line: YAML syntax error: ..." as a ConfigError.
+// "file:line: YAML syntax error: ..." as a ConfigError; so does Parse() for a
+// second document, nesting deeper than kYamlMaxDepth or more than kYamlMaxNodes.
 class YamlDocument {
  public:
   static YamlDocument Load(const std::string& path);
