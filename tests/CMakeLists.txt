@@ -48,6 +48,9 @@ endforeach()
 symx_add_test(run_command_test SOURCES run_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(run_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(run_command_test symx_test_plugins symx)
+symx_add_test(cli_test SOURCES cli_test.cc)
+target_compile_definitions(cli_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(cli_test symx)
 
 # the plugin SDK from outside: install, build examples/wrist_roll with
 # find_package(symx), load it through YAML, verify and run it

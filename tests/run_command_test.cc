@@ -199,7 +199,7 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   EXPECT_EQ(policy.status, 1);
   EXPECT_THAT(policy.output, HasSubstr("--policy nope: no such policy (have: base, reflection, both)"));
   const Result twice = Symx("run --policy base --policy base " + Config());
-  EXPECT_EQ(twice.status, 1);
+  EXPECT_EQ(twice.status, 2);  // a usage error (main.cc)
   EXPECT_THAT(twice.output, HasSubstr("--policy base: given twice"));
 
   // usage errors: one line, status 2

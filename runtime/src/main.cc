@@ -1,19 +1,62 @@
 // symx: the command-line front end. Subcommands live in commands.h.
+// Usage errors are one line and exit status 2; they point to the
+// subcommand's --help.
 #include <CLI/CLI.hpp>
+
+#include <algorithm>
 #include <cstdio>
+#include <set>
+#include <string>
+#include <vector>
 
 #include "symx/models/train_command.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
+#include "symx/runtime/run_config.h"
+#include "symx/runtime/text_util.h"
 
 #ifndef SYMX_VERSION
 #define SYMX_VERSION "unknown"
 #endif
 
+namespace {
+
+constexpr int kUsage = 2;
+
+// "symx: message (see symx run --help)" on one line
+int UsageError(const std::string& message, const std::string& subcommand) {
+  std::fprintf(stderr, "symx: %s (see symx%s --help)\n", symx::OneLine(message).c_str(),
+               subcommand.empty() ? "" : (" " + subcommand).c_str());
+  return kUsage;
+}
+
+// An integer option in [low, high]: CLI11's Range says "Value abc not in range"
+// for a non-number; this says what is expected.
+CLI::Validator IntegerIn(long long low, long long high) {
+  const std::string expected = "expects an integer " + std::to_string(low) + ".." + std::to_string(high);
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        long long value = 0;
+        std::size_t used = 0;
+        try {
+          value = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || value < low || value > high) {
+          return expected + ", got '" + text + "'";
+        }
+        return "";
+      },
+      "INT in [" + std::to_string(low) + " - " + std::to_string(high) + "]");
+}
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  CLI::App app{"symx: symmetry exploitation for trained actor-critic policies"};
+  CLI::App app{"symx: symmetry exploitation for trained actor-critic policies", "symx"};
   app.set_version_flag("--version", std::string("symx ") + SYMX_VERSION);
-  app.require_subcommand(1);
+  app.require_subcommand(0, 1);
 
   std::string config;
   symx::RunOptions run_options;
@@ -22,7 +65,7 @@ int main(int argc, char** argv) {
   run->add_option("config", config, "run config (YAML)")->required();
   run->add_option("-o,--output", run_options.output, "results folder (overrides the config)");
   run->add_option("-j,--threads", run_options.threads, "worker threads (overrides the config)")
-      ->check(CLI::Range(1, 256));
+      ->check(IntegerIn(1, symx::kMaxThreads));
   run->add_flag("--fresh", run_options.fresh, "recompute jobs an earlier run finished");
   run->add_option("--policy", run_options.policies, "run only this policy (repeatable)");
   run->add_flag("--no-progress", no_progress, "no progress line");
@@ -37,9 +80,9 @@ int main(int argc, char** argv) {
   auto* verify = app.add_subcommand("verify", "check that declared plugins are symmetries of the environment");
   verify->add_option("config", verify_config, "config declaring the plugins (YAML)")->required();
   verify->add_option("--plugin", verify_only, "only this plugin or composition (e.g. rotate_base+reflect_y)");
-  verify->add_option("--states", verify_options.states, "interior states sampled")->check(CLI::Range(1, 100000000));
+  verify->add_option("--states", verify_options.states, "interior states sampled")->check(IntegerIn(1, 100000000));
   verify->add_option("--clip-states", verify_options.clip_states, "states sampled near the joint clip")
-      ->check(CLI::Range(0, 100000000));
+      ->check(IntegerIn(0, 100000000));
   verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
       ->check(CLI::Range(1e-12, 1e6));
   verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
@@ -50,6 +93,39 @@ int main(int argc, char** argv) {
   train->add_option("config", train_config, "training config (YAML)")->required();
   train->add_flag("--no-progress", train_no_progress, "no progress display");
 
+  // the subcommand is the first argument: unknown ones and `help [subcommand]`
+  // are answered here, before CLI11 (which says only "A subcommand is required")
+  std::vector<std::string> names = {"run", "verify", "plugins", "train"};  // workflow order
+  for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+    if (std::find(names.begin(), names.end(), sub->get_name()) == names.end()) names.push_back(sub->get_name());
+  }
+  const std::string have = "(have: " + symx::JoinNames(names) + ")";
+  const std::string first = argc > 1 ? argv[1] : "";
+  auto known = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
+      if (sub->get_name() == name) return true;
+    }
+    return false;
+  };
+  if (argc < 2) return UsageError("a subcommand is required " + have, "");
+  if (first == "help") {
+    if (argc == 2) {
+      std::printf("%s", app.help().c_str());
+      return 0;
+    }
+    if (argc == 3 && known(argv[2])) {
+      std::printf("%s", app.get_subcommand(argv[2])->help("symx").c_str());
+      return 0;
+    }
+    return UsageError(argc == 3 ? "unknown subcommand '" + std::string(argv[2]) + "' " + have
+                                : "help takes at most one subcommand",
+                      "");
+  }
+  if (!first.empty() && first[0] != '-' && !known(first)) {
+    return UsageError("unknown subcommand '" + first + "' " + have, "");
+  }
+  const std::string subcommand = known(first) ? first : "";
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -59,9 +135,16 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    // usage errors: one line, exit status 2
-    std::fprintf(stderr, "symx: %s (see symx --help)\n", e.what());
-    return 2;
+    return UsageError(e.what(), subcommand);
+  }
+  if (subcommand.empty()) return UsageError("a subcommand is required " + have, "");
+  if (*run) {
+    // checked here, before the run starts: the policy list must name each policy once
+    std::set<std::string> seen;
+    for (const std::string& name : run_options.policies) {
+      if (name.empty()) return UsageError("--policy: expected a policy name, got ''", "run");
+      if (!seen.insert(name).second) return UsageError("--policy " + name + ": given twice", "run");
+    }
   }
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;

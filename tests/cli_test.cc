@@ -1,0 +1,81 @@
+// The command line through the real binary: subcommands, help and usage
+// errors (one line on stderr, exit status 2, pointing to the right --help).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <string>
+
+
+namespace symx {
+namespace {
+
+using ::testing::AllOf;
+using ::testing::HasSubstr;
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result Symx(const std::string& args) {
+  const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+// a usage error: exactly this one line, status 2
+void ExpectUsage(const std::string& args, const std::string& line) {
+  const Result r = Symx(args);
+  EXPECT_EQ(r.status, 2) << args;
+  EXPECT_EQ(r.output, line + "\n") << args;
+}
+
+TEST(Cli, UnknownSubcommandNamesItAndTheKnownOnes) {
+  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train) (see symx --help)");
+  ExpectUsage("", "symx: a subcommand is required (have: run, verify, plugins, train) (see symx --help)");
+  ExpectUsage("help frobnicate",
+              "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train) (see symx --help)");
+}
+
+TEST(Cli, HelpPrintsHelp) {
+  const Result all = Symx("help");
+  EXPECT_EQ(all.status, 0);
+  EXPECT_THAT(all.output, AllOf(HasSubstr("Usage: symx [OPTIONS] [SUBCOMMAND]"), HasSubstr("run"), HasSubstr("verify")));
+  const Result run = Symx("help run");
+  EXPECT_EQ(run.status, 0);
+  EXPECT_THAT(run.output, AllOf(HasSubstr("Usage: symx run [OPTIONS] config"), HasSubstr("--threads")));
+  EXPECT_EQ(Symx("help verify").status, 0);
+}
+
+TEST(Cli, UsageErrorsPointToTheSubcommandsHelp) {
+  ExpectUsage("run", "symx: config is required (see symx run --help)");
+  ExpectUsage("verify", "symx: config is required (see symx verify --help)");
+  ExpectUsage("run x.yaml --bogus", "symx: The following argument was not expected: --bogus (see symx run --help)");
+}
+
+TEST(Cli, IntegerOptionsSayWhatTheyExpect) {
+  ExpectUsage("run x.yaml -j abc", "symx: --threads: expects an integer 1..256, got 'abc' (see symx run --help)");
+  ExpectUsage("run x.yaml -j 0", "symx: --threads: expects an integer 1..256, got '0' (see symx run --help)");
+  ExpectUsage("run x.yaml -j 257", "symx: --threads: expects an integer 1..256, got '257' (see symx run --help)");
+  ExpectUsage("run x.yaml -j 2x", "symx: --threads: expects an integer 1..256, got '2x' (see symx run --help)");
+  ExpectUsage("verify x.yaml --states 1.5",
+              "symx: --states: expects an integer 1..100000000, got '1.5' (see symx verify --help)");
+}
+
+TEST(Cli, PolicyGivenTwiceOrEmptyIsAUsageError) {
+  // checked before the config is read: x.yaml does not exist
+  ExpectUsage("run x.yaml --policy base --policy base", "symx: --policy base: given twice (see symx run --help)");
+  ExpectUsage("run x.yaml --policy ''", "symx: --policy: expected a policy name, got '' (see symx run --help)");
+  ExpectUsage("run x.yaml --policy", "symx: --policy: 1 required TEXT missing (see symx run --help)");
+}
+
+}  // namespace
+}  // namespace symx
