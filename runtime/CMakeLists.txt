@@ -6,7 +6,7 @@ target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # TorchScript model loading (the only runtime file that includes LibTorch)
-add_library(symx_model STATIC src/model.cc)
+add_library(symx_model STATIC src/model.cc src/model_file.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_model PRIVATE symx_common ${TORCH_LIBRARIES})
 target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})

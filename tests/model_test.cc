@@ -4,6 +4,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+
 #include "temp_dir.h"
 #include "test_models.h"
 
@@ -12,6 +16,8 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
+using ::testing::StartsWith;
 
 std::string LoadError(const std::string& path) {
   try {
@@ -90,8 +96,98 @@ TEST(ActorCriticModel, MethodThatThrowsNamesItself) {
   const std::string dir = testing::MakeTempDir();
   testing::SaveScriptModel(dir + "/m.pt",
                            "def value(self, obs):\n    return obs[:, 0]\n"
-                           "def act(self, obs):\n    return torch.matmul(obs, torch.zeros(3, 6))\n");
-  EXPECT_THAT(LoadError(dir + "/m.pt"), HasSubstr("act() failed on a batch of 2"));
+                           "def act(self, obs):\n    return obs[:, 0:6] + torch.zeros(3, 6)\n");
+  const std::string error = LoadError(dir + "/m.pt");
+  EXPECT_THAT(error, AllOf(HasSubstr("act() failed on a batch of 2: The size of tensor a (2) must match the size of tensor b (3)"),
+                           Not(HasSubstr("Exception raised from")), Not(HasSubstr("Traceback")), Not(HasSubstr("\n"))));
+  EXPECT_LT(error.size(), 400u);
+}
+
+// Files made by real PyTorch (Debian's python3-torch), once for all tests below.
+class PyTorchFiles : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new std::string(testing::MakeTempDir());
+    const std::string command = "/usr/bin/python3 " SYMX_SOURCE_DIR "/tests/support/make_bad_models.py " + *dir_ +
+                                " " SYMX_SOURCE_DIR "/models/export_example.py 2>&1";
+    ASSERT_EQ(std::system(command.c_str()), 0) << command << " (python3-torch is needed)";
+  }
+  static std::string File(const std::string& name) { return *dir_ + "/" + name; }
+  static std::string* dir_;
+};
+std::string* PyTorchFiles::dir_ = nullptr;
+
+std::string Bytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+// one line, no LibTorch backtrace, and the file named first
+void ExpectOneLine(const std::string& error, const std::string& path) {
+  EXPECT_THAT(error, AllOf(StartsWith(path + ": "), Not(HasSubstr("\n")), Not(HasSubstr("Exception raised from")),
+                           Not(HasSubstr("frame #"))));
+  EXPECT_LT(error.size(), 400u) << error;
+}
+
+TEST_F(PyTorchFiles, AGoodExportLoads) { EXPECT_NE(ActorCriticModel::Load(File("good.pt"), 15, 6), nullptr); }
+
+TEST_F(PyTorchFiles, TorchSavePicklesSayHowToSave) {
+  for (const char* name : {"state_dict.pt", "legacy.pt", "module_pickle.pt"}) {
+    const std::string error = LoadError(File(name));
+    EXPECT_EQ(error, File(name) + ": a torch.save pickle, not TorchScript: save it with torch.jit.save "
+                                  "(see models/export_example.py)");
+  }
+}
+
+TEST_F(PyTorchFiles, TruncatedEmptyTextAndJson) {
+  const std::string good = Bytes(File("good.pt"));
+  for (std::size_t n : {std::size_t{10}, good.size() / 2, good.size() - 30, good.size() - 1}) {
+    const std::string path = testing::WriteText(File("cut_" + std::to_string(n) + ".pt"), good.substr(0, n));
+    const std::string error = LoadError(path);
+    EXPECT_THAT(error, HasSubstr(": not a TorchScript file (truncated or damaged: ")) << n;
+    EXPECT_THAT(error, HasSubstr("copy it again, or export it again with torch.jit.save")) << n;
+    ExpectOneLine(error, path);
+  }
+  testing::WriteText(File("empty.pt"), "");
+  EXPECT_EQ(LoadError(File("empty.pt")), File("empty.pt") + ": not a TorchScript file (empty, 0 bytes): export it "
+                                                            "with torch.jit.save (see models/export_example.py)");
+  testing::WriteText(File("notes.pt"), "weights are in the other folder\n");
+  EXPECT_EQ(LoadError(File("notes.pt")), File("notes.pt") + ": not a TorchScript file (text, not a zip archive): "
+                                                            "export it with torch.jit.save (see models/export_example.py)");
+  testing::WriteText(File("m0.json"), "{\"seed\": 0, \"return\": -3.5}\n");
+  EXPECT_EQ(LoadError(File("m0.json")), File("m0.json") + ": not a TorchScript file (a json text file): make the "
+                                                          "models pattern match only model files (e.g. *.pt)");
+}
+
+TEST_F(PyTorchFiles, WrongObservationSize) {
+  EXPECT_EQ(LoadError(File("obs14.pt")),
+            File("obs14.pt") + ": model expects 14 inputs, task widowx_reach gives 15: use a model trained on widowx_reach");
+  // without a Linear layer to read, the shape error is translated
+  const std::string dir = testing::MakeTempDir();
+  testing::SaveRandomMlpModel(dir + "/m.pt", 0);  // 15 inputs: loads
+  EXPECT_THAT(LoadError(dir + "/m.pt"), HasSubstr("no error"));
+  try {
+    ActorCriticModel::Load(dir + "/m.pt", 14, 6);
+    FAIL();
+  } catch (const ModelError& e) {
+    EXPECT_THAT(e.what(), HasSubstr("m.pt: model expects 15 inputs, task widowx_reach gives 14"));
+  }
+}
+
+TEST_F(PyTorchFiles, WrongSignature) {
+  EXPECT_EQ(LoadError(File("extra.pt")),
+            File("extra.pt") + ": value(obs, extra) takes 2 arguments; a model's value and act take one, "
+                               "obs: Tensor[B, 15] (see docs/models.md)");
+}
+
+TEST_F(PyTorchFiles, DamagedZipEntriesAreCaughtBeforeLibTorch) {
+  // a local header offset pointing past the file, in an otherwise whole archive
+  std::string bytes = Bytes(File("good.pt"));
+  const std::size_t cd = bytes.find("PK\x01\x02");
+  ASSERT_NE(cd, std::string::npos);
+  bytes[cd + 42 + 3] = '\x7f';
+  const std::string path = testing::WriteText(File("offset.pt"), bytes);
+  EXPECT_THAT(LoadError(path), HasSubstr("truncated or damaged: entry 'good/data/0' has no local header inside the file"));
 }
 
 }  // namespace

@@ -1,16 +1,20 @@
 #include "symx/runtime/model.h"
 
+#include "symx/runtime/model_file.h"
 #include "symx/runtime/text_util.h"
 
 #include <ATen/Parallel.h>
 #include <dlfcn.h>
 #include <torch/script.h>
 
-#include <filesystem>
 #include <cmath>
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <mutex>
 #include <optional>
+#include <regex>
+#include <sstream>
 #include <vector>
 
 namespace symx {
@@ -45,7 +49,7 @@ at::Tensor Call(const std::string& path, torch::jit::Method& method, const char*
   try {
     result = method({input});
   } catch (const std::exception& e) {
-    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + OneLine(e.what()));
+    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + TorchMessage(e.what()));
   }
   if (!result.isTensor()) Fail(path, std::string(name) + "() must return a Tensor");
   at::Tensor out = result.toTensor();
@@ -69,6 +73,56 @@ void CopyFinite(const std::string& path, const char* name, const at::Tensor& out
     if (!std::isfinite(src[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
   }
   std::memcpy(dst, src, n * sizeof(float));
+}
+
+// The observation width the model was built for, if its first Linear layer
+// says (nn.Linear keeps in_features), else 0.
+int64_t FirstLinearInputs(const torch::jit::Module& module) {
+  for (const auto& sub : module.named_modules()) {
+    const auto type = sub.value.type()->name();
+    if (type && type->name() == "Linear" && sub.value.hasattr("in_features")) {
+      const c10::IValue in = sub.value.attr("in_features");
+      if (in.isInt()) return in.toInt();
+    }
+  }
+  return 0;
+}
+
+// The width a shape error says the model wanted: matmul "(2x15 and 14x64)",
+// or a broadcast "tensor a (15) must match ... tensor b (14)".
+int64_t InputsFromShapeError(const std::string& message, int obs_dim) {
+  static const std::regex matmul(R"(shapes cannot be multiplied \((\d+)x(\d+) and (\d+)x(\d+)\))");
+  static const std::regex broadcast(R"(size of tensor a \((\d+)\) must match the size of tensor b \((\d+)\))");
+  std::smatch m;
+  if (std::regex_search(message, m, matmul) && std::stoll(m[2]) == obs_dim) return std::stoll(m[3]);
+  if (std::regex_search(message, m, broadcast) && std::stoll(m[1]) == obs_dim) return std::stoll(m[2]);
+  return 0;
+}
+
+// value and act take one argument, obs (more only with defaults)
+void CheckSignature(const std::string& path, const torch::jit::Method& method, int obs_dim) {
+  const auto& args = method.function().getSchema().arguments();  // self first
+  std::vector<std::string> names;
+  int required = 0;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    names.push_back(args[i].name());
+    required += !args[i].default_value().has_value();
+  }
+  if (names.empty() || required > 1) {
+    Fail(path, method.name() + "(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
+                   " arguments; a model's value and act take one, obs: Tensor[B, " + std::to_string(obs_dim) +
+                   "] (see docs/models.md)");
+  }
+}
+
+std::string ReadModelBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream out;
+  if (!in || !(out << in.rdbuf()) || in.bad()) {
+    if (in && in.peek() == std::char_traits<char>::eof()) return "";
+    Fail(path, "cannot read the model file");
+  }
+  return out.str();
 }
 
 }  // namespace
@@ -96,17 +150,23 @@ ActorCriticModel::ActorCriticModel(std::unique_ptr<Impl> impl) : impl_(std::move
 ActorCriticModel::~ActorCriticModel() = default;
 
 std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path, int obs_dim,
-                                                         int act_dim) {
+                                                         int act_dim, const std::string& task) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) Fail(path, "model file not found");
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->obs_dim = obs_dim;
   impl->act_dim = act_dim;
+  // LibTorch reads only bytes that were checked first (its zip reader trusts offsets)
+  const std::string bytes = ReadModelBytes(path);
+  const std::string problem = TorchScriptFileProblem(path, bytes);
+  if (!problem.empty()) Fail(path, problem);
   try {
-    impl->module = torch::jit::load(path);
+    std::istringstream in(bytes);
+    impl->module = torch::jit::load(in);
   } catch (const std::exception& e) {
-    Fail(path, "not a TorchScript file (torch::jit::load: " + OneLine(e.what()) + ")");
+    Fail(path, "not a TorchScript file (torch::jit::load: " + TorchMessage(e.what()) +
+                   "): export it with torch.jit.save (see models/export_example.py)");
   }
   impl->module.eval();
   for (const char* name : {"value", "act"}) {
@@ -118,12 +178,29 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   }
   impl->value.emplace(impl->module.get_method("value"));
   impl->act.emplace(impl->module.get_method("act"));
+  CheckSignature(path, *impl->value, obs_dim);
+  CheckSignature(path, *impl->act, obs_dim);
+  const std::string wrong_width = "model expects %d inputs, task " + task + " gives " + std::to_string(obs_dim) +
+                                  ": use a model trained on " + task;
+  auto width_error = [&](int64_t inputs) {
+    std::string m = wrong_width;
+    m.replace(m.find("%d"), 2, std::to_string(inputs));
+    Fail(path, m);
+  };
+  if (const int64_t inputs = FirstLinearInputs(impl->module); inputs > 0 && inputs != obs_dim) width_error(inputs);
   std::unique_ptr<ActorCriticModel> model(new ActorCriticModel(std::move(impl)));
   // check shapes once, and warm up, on a dummy batch of two
   std::vector<float> dummy(2 * obs_dim, 0.0f);
   std::vector<float> values(2), actions(2 * act_dim);
-  model->Value(dummy.data(), 2, values.data());
-  model->Act(dummy.data(), 2, actions.data());
+  try {
+    model->Value(dummy.data(), 2, values.data());
+    model->Act(dummy.data(), 2, actions.data());
+  } catch (const ModelError& e) {
+    if (const int64_t inputs = InputsFromShapeError(e.what(), obs_dim); inputs > 0 && inputs != obs_dim) {
+      width_error(inputs);
+    }
+    throw;
+  }
   return model;
 }
 

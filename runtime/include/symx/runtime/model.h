@@ -20,10 +20,13 @@ class ModelError : public std::runtime_error {
 
 class ActorCriticModel {
  public:
-  // Loads and checks the file once: it exists, is TorchScript, has value and
-  // act, and both give the right shapes and finite numbers on a dummy batch.
-  // Throws ModelError "path: what is wrong".
-  static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim);
+  // Loads and checks the file once: it exists, is a well-formed TorchScript
+  // archive (checked before LibTorch reads it), has value(obs) and act(obs),
+  // takes `task`'s obs_dim inputs, and both give the right shapes and finite
+  // numbers on a dummy batch. Throws ModelError "path: what is wrong: the fix",
+  // one line, without LibTorch's backtraces.
+  static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim,
+                                                const std::string& task = "widowx_reach");
   ~ActorCriticModel();
 
   // obs: rows x obs_dim row-major. Throws ModelError if the output is NaN/Inf.

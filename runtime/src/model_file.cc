@@ -1,0 +1,167 @@
+#include "symx/runtime/model_file.h"
+
+#include <cctype>
+#include <cstdint>
+#include <cstring>
+#include <filesystem>
+#include <set>
+#include <sstream>
+
+#include "symx/runtime/text_util.h"
+
+namespace symx {
+namespace {
+
+constexpr const char* kExport = "export it with torch.jit.save (see models/export_example.py)";
+
+uint64_t Le(const std::string& b, uint64_t at, int n) {
+  uint64_t v = 0;
+  for (int i = n - 1; i >= 0; --i) v = (v << 8) | static_cast<unsigned char>(b[at + i]);
+  return v;
+}
+
+// The zip container: every central directory entry, its local header and its
+// data inside the file. Returns "" or what is wrong; fills the entry names.
+std::string CheckZip(const std::string& b, std::set<std::string>* names) {
+  const uint64_t size = b.size();
+  // end of central directory: 22 bytes plus a comment of at most 65535
+  if (size < 22) return "no zip directory at its end";
+  uint64_t eocd = UINT64_MAX;
+  const uint64_t lowest = size - 22 > 65535 ? size - 22 - 65535 : 0;
+  for (uint64_t i = size - 22 + 1; i-- > lowest;) {
+    if (Le(b, i, 4) == 0x06054b50) {
+      eocd = i;
+      break;
+    }
+  }
+  if (eocd == UINT64_MAX) return "no zip directory at its end";
+  uint64_t entries = Le(b, eocd + 10, 2), cd_size = Le(b, eocd + 12, 4), cd_offset = Le(b, eocd + 16, 4);
+  // zip64: a locator just before, pointing at the zip64 record
+  if (eocd >= 20 && Le(b, eocd - 20, 4) == 0x07064b50) {
+    const uint64_t record = Le(b, eocd - 20 + 8, 8);
+    if (record > size || size - record < 56 || Le(b, record, 4) != 0x06064b50) return "bad zip64 directory record";
+    entries = Le(b, record + 32, 8);
+    cd_size = Le(b, record + 40, 8);
+    cd_offset = Le(b, record + 48, 8);
+  }
+  if (cd_offset > eocd || cd_size > eocd - cd_offset) return "zip directory outside the file";
+  if (entries == 0) return "an empty zip archive";
+  if (entries > cd_size / 46) return "zip directory shorter than its entry count";
+  uint64_t at = cd_offset;
+  for (uint64_t e = 0; e < entries; ++e) {
+    if (cd_offset + cd_size - at < 46 || Le(b, at, 4) != 0x02014b50) return "bad zip directory entry";
+    const uint64_t method = Le(b, at + 10, 2);
+    uint64_t compressed = Le(b, at + 20, 4), uncompressed = Le(b, at + 24, 4);
+    const uint64_t name_len = Le(b, at + 28, 2), extra_len = Le(b, at + 30, 2), comment_len = Le(b, at + 32, 2);
+    uint64_t local = Le(b, at + 42, 4);
+    const uint64_t next = at + 46 + name_len + extra_len + comment_len;
+    if (next > cd_offset + cd_size) return "zip directory entry runs past the directory";
+    const std::string name = b.substr(at + 46, name_len);
+    // zip64 sizes and offset, in that order, for the fields that are 0xFFFFFFFF
+    for (uint64_t x = at + 46 + name_len; x + 4 <= at + 46 + name_len + extra_len;) {
+      const uint64_t id = Le(b, x, 2), len = Le(b, x + 2, 2);
+      if (x + 4 + len > at + 46 + name_len + extra_len) return "bad zip extra field in '" + name + "'";
+      if (id == 0x0001) {
+        uint64_t f = x + 4;
+        for (uint64_t* field : {&uncompressed, &compressed, &local}) {
+          if (*field != 0xFFFFFFFFu) continue;
+          if (f + 8 > x + 4 + len) return "bad zip64 field in '" + name + "'";
+          *field = Le(b, f, 8);
+          f += 8;
+        }
+      }
+      x += 4 + len;
+    }
+    // stored (tensors) or deflated (code); a deflated size within deflate's 1032:1
+    if (method != 0 && method != 8) return "entry '" + name + "' uses an unknown compression method";
+    if (method == 0 ? compressed != uncompressed : uncompressed / 1032 > compressed + 1) {
+      return "entry '" + name + "' has inconsistent sizes";
+    }
+    if (local > cd_offset || cd_offset - local < 30 || Le(b, local, 4) != 0x04034b50) {
+      return "entry '" + name + "' has no local header inside the file";
+    }
+    const uint64_t data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
+    if (data > cd_offset || compressed > cd_offset - data) return "entry '" + name + "' runs past the file";
+    if (name_len == 0 || !names->insert(name).second) return "empty or repeated entry name";
+    at = next;
+  }
+  return "";
+}
+
+bool LooksLikeText(const std::string& b) {
+  const std::size_t n = std::min<std::size_t>(b.size(), 512);
+  for (std::size_t i = 0; i < n; ++i) {
+    const unsigned char c = b[i];
+    if (c < 0x20 && c != '\n' && c != '\r' && c != '\t') return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+std::string TorchScriptFileProblem(const std::string& path, const std::string& b) {
+  const std::string pickle = "a torch.save pickle, not TorchScript: save it with torch.jit.save (see models/export_example.py)";
+  if (b.empty()) return std::string("not a TorchScript file (empty, 0 bytes): ") + kExport;
+  if (b.size() < 4 || b.compare(0, 4, "PK\x03\x04", 4) != 0) {
+    if (static_cast<unsigned char>(b[0]) == 0x80) return pickle;  // pickle protocol 2+: legacy torch.save
+    if (LooksLikeText(b)) {
+      const std::string ext = std::filesystem::path(path).extension().string();
+      if (ext == ".json" || ext == ".yaml" || ext == ".yml" || ext == ".txt" || ext == ".csv") {
+        return "not a TorchScript file (a " + ext.substr(1) +
+               " text file): make the models pattern match only model files (e.g. *.pt)";
+      }
+      return std::string("not a TorchScript file (text, not a zip archive): ") + kExport;
+    }
+    return std::string("not a TorchScript file (not a zip archive): ") + kExport;
+  }
+  std::set<std::string> names;
+  const std::string zip = CheckZip(b, &names);
+  if (!zip.empty()) {
+    return "not a TorchScript file (truncated or damaged: " + zip +
+           "): copy it again, or export it again with torch.jit.save";
+  }
+  // every entry lies in one folder, <name>/...; TorchScript has code/ and constants.pkl
+  const std::string first = *names.begin();
+  const std::string prefix = first.substr(0, first.find('/') + 1);
+  bool code = false, constants = false, data = false;
+  for (const auto& n : names) {
+    if (n.compare(0, prefix.size(), prefix) != 0 || prefix.empty()) {
+      return std::string("not a TorchScript file (a zip archive of other files): ") + kExport;
+    }
+    const std::string rest = n.substr(prefix.size());
+    code = code || rest.compare(0, 5, "code/") == 0;
+    constants = constants || rest == "constants.pkl";
+    data = data || rest == "data.pkl";
+  }
+  if (data && !code && !constants) return pickle;
+  if (!code || !constants || !data || !names.count(prefix + "version")) {
+    return std::string("not a TorchScript file (a zip archive without TorchScript's code/, constants.pkl, "
+                       "data.pkl and version): ") + kExport;
+  }
+  return "";
+}
+
+std::string TorchMessage(const std::string& what) {
+  std::string text = what;
+  const std::size_t raised = text.find("Exception raised from");
+  if (raised != std::string::npos) text.erase(raised);
+  std::istringstream in(text);
+  std::string line, kept, error;
+  while (std::getline(in, line)) {
+    const std::size_t start = line.find_first_not_of(" \t");
+    if (start == std::string::npos) continue;
+    if (line.compare(start, 6, "frame ") == 0) continue;  // frame #3: ...
+    // "RuntimeError: ..." closes a TorchScript interpreter traceback
+    const std::size_t colon = line.find("Error: ");
+    if (start == 0 && colon != std::string::npos && colon > 0 &&
+        line.find_first_of(" (", 0) > colon) {
+      error = line.substr(colon + 7);
+    }
+    if (kept.empty()) kept = line;
+  }
+  std::string out = OneLine(error.empty() ? kept : error);
+  if (out.size() > 300) out = out.substr(0, 297) + "...";
+  return out;
+}
+
+}  // namespace symx
