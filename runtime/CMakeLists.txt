@@ -8,7 +8,7 @@ set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 # TorchScript model loading (the only runtime file that includes LibTorch)
 add_library(symx_model STATIC src/model.cc src/model_file.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_model PRIVATE symx_common ${TORCH_LIBRARIES})
+target_link_libraries(symx_model PRIVATE symx_common ${TORCH_LIBRARIES} z)
 target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})
 
 # the plugin SDK: header-only, the one part of symx for outsiders

@@ -190,5 +190,23 @@ TEST_F(PyTorchFiles, DamagedZipEntriesAreCaughtBeforeLibTorch) {
   EXPECT_THAT(LoadError(path), HasSubstr("truncated or damaged: entry 'good/data/0' has no local header inside the file"));
 }
 
+TEST_F(PyTorchFiles, DamagedPicklesAreCaughtBeforeLibTorch) {
+  // found by fuzz/model_load.cc: a LONG_BINPUT memo index of 2^31 made LibTorch's
+  // unpickler allocate 32 GB. Same length: BINUNICODE 'training' -> LONG_BINPUT + 8 NONE.
+  const std::string good = Bytes(File("good.pt"));
+  std::string memo = good;
+  const std::size_t at = memo.find(std::string("X\x08\x00\x00\x00training", 13));
+  ASSERT_NE(at, std::string::npos);
+  memo.replace(at, 13, std::string("r\xff\xff\xff\x7fNNNNNNNN", 13));
+  const std::string path = testing::WriteText(File("memo.pt"), memo);
+  EXPECT_THAT(LoadError(path), HasSubstr("truncated or damaged: entry 'good/data.pkl' is not a valid pickle: "
+                                         "a memo index out of range"));
+  // a string length past the end
+  std::string length = good;
+  length.replace(at, 5, std::string("X\xff\xff\xff\x7f", 5));
+  testing::WriteText(File("length.pt"), length);
+  EXPECT_THAT(LoadError(File("length.pt")), HasSubstr("'good/data.pkl' is not a valid pickle: a string longer than the pickle"));
+}
+
 }  // namespace
 }  // namespace symx

@@ -6,6 +6,10 @@
 #include <filesystem>
 #include <set>
 #include <sstream>
+#include <utility>
+#include <vector>
+
+#include <zlib.h>
 
 #include "symx/runtime/text_util.h"
 
@@ -22,7 +26,11 @@ uint64_t Le(const std::string& b, uint64_t at, int n) {
 
 // The zip container: every central directory entry, its local header and its
 // data inside the file. Returns "" or what is wrong; fills the entry names.
-std::string CheckZip(const std::string& b, std::set<std::string>* names) {
+struct Entry {
+  uint64_t method, data, compressed, uncompressed;
+};
+
+std::string CheckZip(const std::string& b, std::set<std::string>* names, std::vector<std::pair<std::string, Entry>>* out) {
   const uint64_t size = b.size();
   // end of central directory: 22 bytes plus a comment of at most 65535
   if (size < 22) return "no zip directory at its end";
@@ -83,9 +91,109 @@ std::string CheckZip(const std::string& b, std::set<std::string>* names) {
     const uint64_t data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
     if (data > cd_offset || compressed > cd_offset - data) return "entry '" + name + "' runs past the file";
     if (name_len == 0 || !names->insert(name).second) return "empty or repeated entry name";
+    out->push_back({name, Entry{method, data, compressed, uncompressed}});
     at = next;
   }
   return "";
+}
+
+// A pickle that LibTorch's unpickler may read: known opcodes only, every
+// argument inside the data, memo indices no larger than the opcodes so far.
+// (LibTorch 1.13 resizes its memo table to any index it is given: a damaged
+// LONG_BINPUT asked it for 28 GB, found by fuzz/model_load.cc.)
+std::string CheckPickle(const std::string& p) {
+  const uint64_t n = p.size();
+  uint64_t at = 0, ops = 0;
+  auto need = [&](uint64_t k) { return n - at >= k; };
+  auto line = [&]() -> bool {  // a text argument up to '\n'
+    const std::size_t end = p.find('\n', at);
+    if (end == std::string::npos) return false;
+    at = end + 1;
+    return true;
+  };
+  while (at < n) {
+    const unsigned char op = p[at++];
+    ++ops;
+    uint64_t memo = UINT64_MAX;  // a memo index, checked below
+    uint64_t len = 0;
+    switch (op) {
+      case '(': case '.': case '0': case '1': case '2': case 'N': case 'Q': case 'R': case 'a': case 'b':
+      case 'd': case '}': case 'e': case 'l': case ']': case 'o': case 's': case 't': case ')': case 'u':
+      case 0x81: case 0x85: case 0x86: case 0x87: case 0x88: case 0x89: case 0x8f: case 0x90: case 0x91:
+      case 0x92: case 0x93: case 0x94: case 0x97: case 0x98:
+        break;
+      case 'F': case 'I': case 'L': case 'P': case 'S': case 'V': case 'g': case 'p':
+        if (op == 'g' || op == 'p') memo = std::strtoull(p.c_str() + at, nullptr, 10);
+        if (!line()) return "an unterminated text argument";
+        break;
+      case 'c': case 'i':
+        if (!line() || !line()) return "an unterminated global name";
+        break;
+      case 'K': case 'h': case 'q': case 0x80: case 0x82:
+        if (!need(1)) return "cut short";
+        if (op == 'h' || op == 'q') memo = static_cast<unsigned char>(p[at]);
+        at += 1;
+        break;
+      case 'M': case 0x83:
+        if (!need(2)) return "cut short";
+        at += 2;
+        break;
+      case 'J': case 'j': case 'r': case 0x84:
+        if (!need(4)) return "cut short";
+        if (op == 'j' || op == 'r') memo = Le(p, at, 4);
+        at += 4;
+        break;
+      case 'G':
+        if (!need(8)) return "cut short";
+        at += 8;
+        break;
+      case 'U': case 'C': case 0x8a: case 0x8c:  // one-byte length
+        if (!need(1)) return "cut short";
+        len = static_cast<unsigned char>(p[at++]);
+        if (!need(len)) return "a string longer than the pickle";
+        at += len;
+        break;
+      case 'T': case 'X': case 'B': case 0x8b:  // four-byte length
+        if (!need(4)) return "cut short";
+        len = Le(p, at, 4);
+        at += 4;
+        if (!need(len)) return "a string longer than the pickle";
+        at += len;
+        break;
+      case 0x8d: case 0x8e: case 0x96: case 0x95:  // eight-byte length (FRAME: of what follows)
+        if (!need(8)) return "cut short";
+        len = Le(p, at, 8);
+        at += 8;
+        if (!need(len)) return "a length past the end of the pickle";
+        if (op != 0x95) at += len;
+        break;
+      default:
+        return "unknown opcode " + std::to_string(op);
+    }
+    if (memo != UINT64_MAX && memo > ops) return "a memo index out of range";
+    if (op == '.') return "";
+  }
+  return "no STOP at its end";
+}
+
+// An entry's bytes, inflated if need be; "" and *problem set if that fails.
+std::string EntryBytes(const std::string& b, const Entry& e, std::string* problem) {
+  if (e.method == 0) return b.substr(e.data, e.compressed);
+  std::string out(e.uncompressed, '\0');
+  z_stream z{};
+  if (inflateInit2(&z, -MAX_WBITS) != Z_OK) {
+    *problem = "cannot inflate";
+    return "";
+  }
+  z.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(b.data() + e.data));
+  z.avail_in = static_cast<uInt>(e.compressed);
+  z.next_out = reinterpret_cast<Bytef*>(out.data());
+  z.avail_out = static_cast<uInt>(out.size());
+  const int rc = inflate(&z, Z_FINISH);
+  const bool whole = rc == Z_STREAM_END && z.total_out == e.uncompressed;
+  inflateEnd(&z);
+  if (!whole) *problem = "bad compressed data";
+  return whole ? out : "";
 }
 
 bool LooksLikeText(const std::string& b) {
@@ -115,7 +223,21 @@ std::string TorchScriptFileProblem(const std::string& path, const std::string& b
     return std::string("not a TorchScript file (not a zip archive): ") + kExport;
   }
   std::set<std::string> names;
-  const std::string zip = CheckZip(b, &names);
+  std::vector<std::pair<std::string, Entry>> entries;
+  std::string zip = CheckZip(b, &names, &entries);
+  // the pickles LibTorch will unpickle (data, constants, debug info)
+  for (const auto& [name, entry] : entries) {
+    if (!zip.empty()) break;
+    if (name.size() < 3 || name.compare(name.size() - 3, 3, "pkl") != 0) continue;
+    if (entry.uncompressed > (256u << 20) || entry.compressed > (256u << 20)) {
+      zip = "entry '" + name + "' is over 256 MiB";
+      break;
+    }
+    std::string inflate;
+    const std::string bytes = EntryBytes(b, entry, &inflate);
+    const std::string pickle = inflate.empty() ? CheckPickle(bytes) : inflate;
+    if (!pickle.empty()) zip = "entry '" + name + "' is not a valid pickle: " + pickle;
+  }
   if (!zip.empty()) {
     return "not a TorchScript file (truncated or damaged: " + zip +
            "): copy it again, or export it again with torch.jit.save";

@@ -1,0 +1,6 @@
+env: {}
+models: {a: models/a.pt}
+policies: {base: {candidates: []}}
+output: o
+---
+env: {}

@@ -1,0 +1,1 @@
+symx_add_fuzzer(model_load LIBS symx_model)

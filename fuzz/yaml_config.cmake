@@ -1,0 +1,1 @@
+symx_add_fuzzer(yaml_config LIBS symx_runtime)
