@@ -122,6 +122,30 @@ std::string Bytes(const std::string& path) {
   return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+// Sets the CRC of a stored entry in both its headers to match its data.
+void FixCrc(std::string* zip, const std::string& name) {
+  auto le32 = [&](std::size_t at) {
+    return static_cast<uint32_t>(static_cast<unsigned char>((*zip)[at])) |
+           static_cast<uint32_t>(static_cast<unsigned char>((*zip)[at + 1])) << 8 |
+           static_cast<uint32_t>(static_cast<unsigned char>((*zip)[at + 2])) << 16 |
+           static_cast<uint32_t>(static_cast<unsigned char>((*zip)[at + 3])) << 24;
+  };
+  std::size_t cd = zip->find("PK\x01\x02");
+  while (cd != std::string::npos && zip->compare(cd + 46, name.size(), name) != 0) cd = zip->find("PK\x01\x02", cd + 1);
+  ASSERT_NE(cd, std::string::npos);
+  const std::size_t size = le32(cd + 20), local = le32(cd + 42);
+  const std::size_t data = local + 30 + (le32(local + 26) & 0xffff) + (le32(local + 28) & 0xffff);
+  uint32_t crc = 0xffffffffu;  // zip's CRC-32, bit by bit
+  for (std::size_t i = data; i < data + size; ++i) {
+    crc ^= static_cast<unsigned char>((*zip)[i]);
+    for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+  }
+  crc = ~crc;
+  for (std::size_t at : {cd + 16, local + 14}) {
+    for (int k = 0; k < 4; ++k) (*zip)[at + k] = static_cast<char>((crc >> (8 * k)) & 0xff);
+  }
+}
+
 // one line, no LibTorch backtrace, and the file named first
 void ExpectOneLine(const std::string& error, const std::string& path) {
   EXPECT_THAT(error, AllOf(StartsWith(path + ": "), Not(HasSubstr("\n")), Not(HasSubstr("Exception raised from")),
@@ -190,6 +214,18 @@ TEST_F(PyTorchFiles, DamagedZipEntriesAreCaughtBeforeLibTorch) {
   EXPECT_THAT(LoadError(path), HasSubstr("truncated or damaged: entry 'good/data/0' has no local header inside the file"));
 }
 
+TEST_F(PyTorchFiles, DamagedEntriesFailTheirCrc) {
+  // found by fuzz/model_load.cc: one changed byte in a deflated code entry crashed
+  // LibTorch's TorchScript parser (SEGV in parseClassConstant); LibTorch checks no CRC
+  std::string bytes = Bytes(File("good.pt"));
+  const std::size_t at = bytes.find("PK\x03\x04", bytes.find("good/code/"));  // the entry after the first code entry's name
+  ASSERT_NE(at, std::string::npos);
+  bytes[at - 20] ^= 0x10;  // the last bytes of the first code entry's compressed data
+  testing::WriteText(File("crc.pt"), bytes);
+  EXPECT_THAT(LoadError(File("crc.pt")), AllOf(HasSubstr("truncated or damaged: entry 'good/code/"),
+                                               HasSubstr("copy it again, or export it again with torch.jit.save")));
+}
+
 TEST_F(PyTorchFiles, DamagedPicklesAreCaughtBeforeLibTorch) {
   // found by fuzz/model_load.cc: a LONG_BINPUT memo index of 2^31 made LibTorch's
   // unpickler allocate 32 GB. Same length: BINUNICODE 'training' -> LONG_BINPUT + 8 NONE.
@@ -198,12 +234,15 @@ TEST_F(PyTorchFiles, DamagedPicklesAreCaughtBeforeLibTorch) {
   const std::size_t at = memo.find(std::string("X\x08\x00\x00\x00training", 13));
   ASSERT_NE(at, std::string::npos);
   memo.replace(at, 13, std::string("r\xff\xff\xff\x7fNNNNNNNN", 13));
+  // (the CRC is made to match, so that the pickle check itself is tested)
+  FixCrc(&memo, "good/data.pkl");
   const std::string path = testing::WriteText(File("memo.pt"), memo);
   EXPECT_THAT(LoadError(path), HasSubstr("truncated or damaged: entry 'good/data.pkl' is not a valid pickle: "
                                          "a memo index out of range"));
   // a string length past the end
   std::string length = good;
   length.replace(at, 5, std::string("X\xff\xff\xff\x7f", 5));
+  FixCrc(&length, "good/data.pkl");
   testing::WriteText(File("length.pt"), length);
   EXPECT_THAT(LoadError(File("length.pt")), HasSubstr("'good/data.pkl' is not a valid pickle: a string longer than the pickle"));
 }

@@ -27,7 +27,7 @@ uint64_t Le(const std::string& b, uint64_t at, int n) {
 // The zip container: every central directory entry, its local header and its
 // data inside the file. Returns "" or what is wrong; fills the entry names.
 struct Entry {
-  uint64_t method, data, compressed, uncompressed;
+  uint64_t method, data, compressed, uncompressed, crc;
 };
 
 std::string CheckZip(const std::string& b, std::set<std::string>* names, std::vector<std::pair<std::string, Entry>>* out) {
@@ -91,7 +91,7 @@ std::string CheckZip(const std::string& b, std::set<std::string>* names, std::ve
     const uint64_t data = local + 30 + Le(b, local + 26, 2) + Le(b, local + 28, 2);
     if (data > cd_offset || compressed > cd_offset - data) return "entry '" + name + "' runs past the file";
     if (name_len == 0 || !names->insert(name).second) return "empty or repeated entry name";
-    out->push_back({name, Entry{method, data, compressed, uncompressed}});
+    out->push_back({name, Entry{method, data, compressed, uncompressed, Le(b, at + 16, 4)}});
     at = next;
   }
   return "";
@@ -225,17 +225,29 @@ std::string TorchScriptFileProblem(const std::string& path, const std::string& b
   std::set<std::string> names;
   std::vector<std::pair<std::string, Entry>> entries;
   std::string zip = CheckZip(b, &names, &entries);
-  // the pickles LibTorch will unpickle (data, constants, debug info)
+  // every entry's CRC (LibTorch checks none: a damaged code entry crashed its
+  // TorchScript parser, found by fuzz/model_load.cc), and the pickles it will
+  // unpickle (data, constants, debug info)
   for (const auto& [name, entry] : entries) {
     if (!zip.empty()) break;
-    if (name.size() < 3 || name.compare(name.size() - 3, 3, "pkl") != 0) continue;
-    if (entry.uncompressed > (256u << 20) || entry.compressed > (256u << 20)) {
-      zip = "entry '" + name + "' is over 256 MiB";
+    if (entry.uncompressed > (1ull << 32) || entry.compressed > (1ull << 32)) {
+      zip = "entry '" + name + "' is over 4 GiB";
       break;
     }
     std::string inflate;
     const std::string bytes = EntryBytes(b, entry, &inflate);
-    const std::string pickle = inflate.empty() ? CheckPickle(bytes) : inflate;
+    if (!inflate.empty()) {
+      zip = "entry '" + name + "': " + inflate;
+      break;
+    }
+    const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
+                            static_cast<uInt>(bytes.size()));
+    if (crc != entry.crc) {
+      zip = "entry '" + name + "' fails its CRC check";
+      break;
+    }
+    if (name.size() < 3 || name.compare(name.size() - 3, 3, "pkl") != 0) continue;
+    const std::string pickle = CheckPickle(bytes);
     if (!pickle.empty()) zip = "entry '" + name + "' is not a valid pickle: " + pickle;
   }
   if (!zip.empty()) {
