@@ -21,11 +21,27 @@ target_include_directories(symx_plugin_sdk INTERFACE
 target_link_libraries(symx_plugin_sdk INTERFACE Boost::headers)
 target_compile_features(symx_plugin_sdk INTERFACE cxx_std_17)
 
-# plugin loading (Boost.DLL)
-add_library(symx_plugins_host STATIC src/plugin_loader.cc)
+# the checks on a plugin before it enters a process (no LibTorch, no Boost):
+# file and folders, ELF structure, descriptor; shared by host, probe and fuzzer
+add_library(symx_plugin_checks STATIC src/secure_file.cc src/elf_check.cc src/plugin_checks.cc)
+target_include_directories(symx_plugin_checks PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(symx_plugin_checks PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_plugin_checks PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# loads each plugin in a short-lived child before the host does; the host
+# finds it at <exe>/../libexec/symx in the build and install trees
+add_executable(symx_plugin_probe tools/plugin_probe.cc)
+target_link_libraries(symx_plugin_probe PRIVATE symx_plugin_checks ${CMAKE_DL_LIBS})
+target_compile_options(symx_plugin_probe PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_plugin_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/libexec/symx)
+install(TARGETS symx_plugin_probe RUNTIME DESTINATION libexec/symx)
+
+# plugin loading (dlopen of the checked descriptor)
+add_library(symx_plugins_host STATIC src/plugin_loader.cc src/plugin_probe_client.cc)
 target_include_directories(symx_plugins_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_plugins_host PUBLIC symx_common Boost::filesystem ${CMAKE_DL_LIBS})
+target_link_libraries(symx_plugins_host PUBLIC symx_common symx_plugin_checks ${CMAKE_DL_LIBS})
 target_compile_options(symx_plugins_host PRIVATE ${SYMX_WARNINGS})
+add_dependencies(symx_plugins_host symx_plugin_probe)  # whatever loads plugins needs the probe
 
 # the engine: config, symmetries, policy, evaluation, results, commands
 add_library(symx_runtime STATIC

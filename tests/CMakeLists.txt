@@ -28,14 +28,32 @@ endforeach()
 symx_add_plugin(wrong_abi SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
 target_compile_definitions(symx_plugin_wrong_abi PRIVATE SYMX_TEST_BAD_ABI)
 symx_add_plugin(wrong_size SOURCES plugins/bad_descriptor.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+# plugins written in C from plugin_abi.h alone
+enable_language(C)
+foreach(plugin mirror_c rude)
+  symx_add_plugin(${plugin} SOURCES plugins/${plugin}.c OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+endforeach()
+symx_add_plugin(old_alias SOURCES plugins/old_alias.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})
+# plugins that die while loading, in a folder of their own (a listing of the
+# folder above must not wait for the hanging one)
+set(SYMX_TEST_BROKEN_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/broken_plugins)
+set(SYMX_TEST_BROKEN_PLUGINS)
+foreach(fault THROW SEGV ABORT HANG)
+  string(TOLOWER "init_${fault}" plugin)
+  symx_add_plugin(${plugin} SOURCES plugins/load_fault.cc OUTPUT_DIRECTORY ${SYMX_TEST_BROKEN_PLUGIN_DIR})
+  target_compile_definitions(symx_plugin_${plugin} PRIVATE SYMX_TEST_FAULT_${fault} SYMX_TEST_FAULT_NAME="${plugin}")
+  list(APPEND SYMX_TEST_BROKEN_PLUGINS symx_plugin_${plugin})
+endforeach()
 add_custom_target(symx_test_plugins DEPENDS
   symx_plugin_mirror_x symx_plugin_faulty symx_plugin_misnamed symx_plugin_small_dims
   symx_plugin_no_entry symx_plugin_wrong_abi symx_plugin_wrong_size
+  symx_plugin_mirror_c symx_plugin_rude symx_plugin_old_alias ${SYMX_TEST_BROKEN_PLUGINS}
   symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation)
 
 # definitions every runtime test may use
 set(SYMX_TEST_DEFINITIONS
   SYMX_TEST_PLUGIN_DIR="${SYMX_TEST_PLUGIN_DIR}"
+  SYMX_TEST_BROKEN_PLUGIN_DIR="${SYMX_TEST_BROKEN_PLUGIN_DIR}"
   SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}"
   SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
@@ -45,6 +63,15 @@ foreach(unit plugin_loader reflection rotation permutation policy model run_conf
   target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
   add_dependencies(${unit}_test symx_test_plugins)
 endforeach()
+# the plugin file checks and the ELF parser, without the runtime
+symx_add_test(elf_check_test SOURCES elf_check_test.cc LIBS symx_plugin_checks)
+target_compile_definitions(elf_check_test PRIVATE ${SYMX_TEST_DEFINITIONS})
+add_dependencies(elf_check_test symx_test_plugins)
+target_include_directories(elf_check_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# loading in a child probe, `symx plugins` and the C plugin through the real binary
+symx_add_test(plugin_probe_test SOURCES plugin_probe_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+target_compile_definitions(plugin_probe_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(plugin_probe_test symx_test_plugins symx)
 symx_add_test(run_command_test SOURCES run_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(run_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(run_command_test symx_test_plugins symx)

@@ -6,8 +6,11 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <vector>
 
 #include "temp_dir.h"
@@ -113,6 +116,118 @@ TEST(PluginLoader, RefusesFilesAndFoldersWritableByOthers) {
   fs::create_symlink(open_dir + "/libsymx_mirror_x.so", link_dir + "/libsymx_mirror_x.so");
   EXPECT_THAT(OpenError("mirror_x", {link_dir}), HasSubstr("which is writable by others"));
   ::chmod(open_dir.c_str(), 0700);
+}
+
+// a copy of the real mirror_x plugin at dir/libsymx_mirror_x.so
+std::string CopyPlugin(const std::string& dir) {
+  const std::string copy = dir + "/libsymx_mirror_x.so";
+  fs::copy_file(std::string(SYMX_TEST_PLUGIN_DIR) + "/libsymx_mirror_x.so", copy);
+  ::chmod(copy.c_str(), 0755);
+  return copy;
+}
+
+TEST(PluginLoader, RefusesASymlinkPlacedInAWorldWritableFolder) {
+  const std::string good_dir = testing::MakeTempDir();
+  const std::string real = CopyPlugin(good_dir);
+  const std::string open_dir = testing::MakeTempDir();
+  ::chmod(open_dir.c_str(), 0777);  // no sticky bit: anybody may swap the link
+  fs::create_symlink(real, open_dir + "/libsymx_mirror_x.so");
+  const std::string e = OpenError("mirror_x", {open_dir});
+  EXPECT_THAT(e, AllOf(HasSubstr(open_dir + "/libsymx_mirror_x.so: refusing to load a plugin from folder " + open_dir +
+                                 ", which is writable by others (chmod o-w " + open_dir)));
+  EXPECT_EQ(e.find('\n'), std::string::npos);
+  ::chmod(open_dir.c_str(), 0700);
+  EXPECT_NO_THROW(PluginLibrary::Open("mirror_x", {open_dir}));  // the same link, now safe
+}
+
+TEST(PluginLoader, RefusesAPrivateFolderInsideAWorldWritableOne) {
+  const std::string outer = testing::MakeTempDir();
+  const std::string inner = outer + "/plugins";
+  fs::create_directory(inner);
+  ::chmod(inner.c_str(), 0755);
+  CopyPlugin(inner);
+  ::chmod(outer.c_str(), 0777);  // anybody may rename `plugins` away and put their own there
+  EXPECT_THAT(OpenError("mirror_x", {inner}),
+              HasSubstr("refusing to load a plugin from folder " + outer + ", which is writable by others"));
+  ::chmod(outer.c_str(), 01777);  // sticky, like /tmp: only the owner may rename it
+  EXPECT_NO_THROW(PluginLibrary::Open("mirror_x", {inner}));
+  ::chmod(outer.c_str(), 0700);
+}
+
+TEST(PluginLoader, RefusesAGroupWritableFile) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string copy = CopyPlugin(dir);
+  ::chmod(copy.c_str(), 0775);
+  EXPECT_THAT(OpenError("mirror_x", {dir}), HasSubstr("file writable by its group (mode 0775; chmod g-w"));
+}
+
+TEST(PluginLoader, RefusesATruncatedLibraryBeforeItIsMapped) {
+  const std::string dir = testing::MakeTempDir();
+  std::ifstream in(std::string(SYMX_TEST_PLUGIN_DIR) + "/libsymx_mirror_x.so", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  bytes.resize(2000);
+  testing::WriteText(dir + "/libsymx_cut.so", bytes);
+  EXPECT_THAT(OpenError("cut", {dir}), AllOf(HasSubstr("libsymx_cut.so: not a valid shared library ("),
+                                              HasSubstr("past the end of the 2000-byte file)")));
+}
+
+TEST(PluginLoader, RefusesAnOldBoostDllAliasEntry) {
+  EXPECT_THAT(OpenError("old_alias"),
+              AllOf(HasSubstr("libsymx_old_alias.so: entry symbol 'symx_plugin_entry' is data, not a function"),
+                    HasSubstr("rebuild the plugin against this SDK")));
+}
+
+TEST(PluginLoader, LoadsAPluginWrittenInC) {
+  auto lib = PluginLibrary::Open("mirror_c", kTestDirs);
+  EXPECT_STREQ(lib->descriptor().name, "mirror_c");
+  EXPECT_THAT(lib->param_names(), ::testing::ElementsAre("obs_negate", "action_negate"));
+  SymmetryTransform t("m", lib, {}, 15, 6);
+  std::vector<float> obs(30), out(30), act(12), act_out(12);
+  for (int i = 0; i < 30; ++i) obs[i] = static_cast<float>(i + 1);
+  for (int i = 0; i < 12; ++i) act[i] = static_cast<float>(i + 1);
+  t.TransformObs(obs.data(), out.data(), 2);
+  for (int r = 0; r < 2; ++r) {
+    for (int i = 0; i < 15; ++i) {
+      const bool negated = i == 1 || i == 4 || i == 7 || i == 9;
+      EXPECT_EQ(out[r * 15 + i], negated ? -obs[r * 15 + i] : obs[r * 15 + i]) << r << " " << i;
+    }
+  }
+  t.TransformAction(obs.data(), act.data(), act_out.data(), 2);
+  EXPECT_EQ(act_out[0], -1.0f);
+  EXPECT_EQ(act_out[1], 2.0f);
+  EXPECT_EQ(act_out[6], -7.0f);
+  EXPECT_THAT(CreateError("mirror_c", {{"obs_negate", "1 x"}}), HasSubstr("'obs_negate': expected a list of integers"));
+}
+
+// a plugin that fills the 512-byte error buffer with no NUL, or writes newlines
+TEST(PluginLoader, PluginMessagesAreTerminatedAndOneLine) {
+  const std::string filled = CreateError("rude", {{"error", "fill"}});
+  const std::string x511(511, 'x');
+  EXPECT_THAT(filled, HasSubstr("rejected its parameters: " + x511));
+  // nothing after the 511 bytes the buffer holds: not a 512th 'x', no stack bytes
+  EXPECT_EQ(filled.substr(filled.find(": rejected its parameters: ") + 27), x511) << "read past the buffer";
+
+  const std::string lines = CreateError("rude", {{"error", "newlines"}});
+  EXPECT_THAT(lines, HasSubstr("rejected its parameters: first line second line [31mthird line"));
+  EXPECT_EQ(lines.find_first_of("\n\r\t\x1b\a"), std::string::npos) << lines;
+
+  SymmetryTransform later("r", PluginLibrary::Open("rude", kTestDirs), {{"error", "fill_later"}}, 15, 6);
+  std::vector<float> in(15, 0.5f), out(15), a(6), b(6);
+  try {
+    later.TransformObs(in.data(), out.data(), 1);
+    FAIL();
+  } catch (const PluginError& e) {
+    const std::string m = e.what();
+    EXPECT_EQ(m, "plugin 'r': transform_obs failed: " + x511) << "read past the buffer";
+  }
+  SymmetryTransform nl("n", PluginLibrary::Open("rude", kTestDirs), {{"error", "newlines_later"}}, 15, 6);
+  try {
+    nl.TransformAction(in.data(), a.data(), b.data(), 1);
+    FAIL();
+  } catch (const PluginError& e) {
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    EXPECT_THAT(e.what(), HasSubstr("transform_action failed: first line second line"));
+  }
 }
 
 TEST(PluginLoader, RejectsAnUnknownParameterListingTheAccepted) {

@@ -1,15 +1,22 @@
 #include "symx/runtime/plugin_loader.h"
 
+#include <dlfcn.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
-#include <boost/dll/shared_library.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <sstream>
 
+#include "symx/runtime/elf_check.h"
 #include "symx/runtime/paths.h"
+#include "symx/runtime/plugin_checks.h"
+#include "symx/runtime/plugin_probe.h"
+#include "symx/runtime/secure_file.h"
 #include "symx/runtime/text_util.h"
 
 namespace symx {
@@ -19,21 +26,25 @@ namespace {
 
 constexpr size_t kErrorSize = 512;
 
-bool WritableByOthers(const std::string& path) {
+// The library is loaded as /proc/self/fd/N, and the dynamic loader reuses a
+// loaded library whose name matches. So a descriptor once loaded is never
+// closed (its number is never reused for another file); one per distinct file.
+int KeepLoadedFd(int fd) {
+  static std::mutex mutex;
+  static std::map<std::pair<dev_t, ino_t>, int> kept;
   struct stat st;
-  return ::stat(path.c_str(), &st) == 0 && (st.st_mode & S_IWOTH) != 0;
+  if (::fstat(fd, &st) != 0) return fd;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto [it, inserted] = kept.emplace(std::make_pair(st.st_dev, st.st_ino), fd);
+  if (!inserted) ::close(fd);  // the same file, already held open
+  return it->second;
 }
 
-// the first 4 bytes of an ELF file
-bool LooksLikeSharedLibrary(const std::string& path) {
-  FILE* f = std::fopen(path.c_str(), "rb");
-  if (f == nullptr) return false;
-  unsigned char magic[4] = {0, 0, 0, 0};
-  const size_t n = std::fread(magic, 1, 4, f);
-  std::fclose(f);
-  return n == 4 && magic[0] == 0x7f && magic[1] == 'E' && magic[2] == 'L' && magic[3] == 'F';
+// A plugin's error buffer after a call: always terminated, always one line.
+std::string PluginMessage(char (&error)[kErrorSize]) {
+  error[kErrorSize - 1] = '\0';
+  return PluginText(error, kErrorSize);
 }
-
 
 }  // namespace
 
@@ -82,62 +93,62 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
                         " (add its folder to plugin_path or SYMX_PLUGIN_PATH)");
     }
   }
-  // 2. refuse files anybody could have replaced (checked on the real file, not a symlink to it)
-  {
-    std::error_code ec;
-    const fs::path real = fs::canonical(path, ec);
-    if (!ec) path = real.string();
-  }
-  const std::string dir = fs::path(path).parent_path().string();
-  if (WritableByOthers(path)) {
-    throw PluginError(path + ": refusing to load a plugin file writable by others (chmod o-w)");
-  }
-  if (WritableByOthers(dir.empty() ? "." : dir)) {
-    throw PluginError(path + ": refusing to load a plugin from folder " + dir +
-                      ", which is writable by others (chmod o-w)");
-  }
-  // 3. a shared library at all
-  if (!LooksLikeSharedLibrary(path)) throw PluginError(path + ": not a shared library (no ELF header)");
-  std::shared_ptr<PluginLibrary> out(new PluginLibrary());
-  out->path_ = path;
-  try {
-    out->library_ = std::make_unique<boost::dll::shared_library>(
-        path, boost::dll::load_mode::rtld_local | boost::dll::load_mode::rtld_now);
-  } catch (const std::exception& e) {
-    throw PluginError(path + ": cannot load shared library: " + std::string(e.what()));
-  }
-  // 4. the entry symbol
-  if (!out->library_->has(SYMX_PLUGIN_ENTRY)) {
+  // 2. open it once and refuse it if anybody but root or us could have replaced it
+  TrustedFile file = OpenTrustedFile(path, "plugin file");
+  if (file.fd < 0) throw PluginError(file.error);
+  struct FdCloser {
+    int fd;
+    ~FdCloser() {
+      if (fd >= 0) ::close(fd);
+    }
+  } owned{file.fd};
+  path = file.real_path;
+  // 3. a sound ELF shared library, checked on the opened file's bytes
+  const ElfReport elf = CheckElfFile(file.fd, SYMX_PLUGIN_ENTRY);
+  if (!elf.is_elf) throw PluginError(path + ": not a shared library (no ELF header)");
+  if (!elf.ok) throw PluginError(path + ": not a valid shared library (" + elf.problem + ")");
+  // 4. the entry point, a function
+  if (elf.entry == EntrySymbol::kMissing) {
     throw PluginError(path + ": entry symbol '" SYMX_PLUGIN_ENTRY
                       "' not found (export the plugin with SYMX_PLUGIN(Class))");
   }
-  symx_plugin_entry_fn entry = out->library_->get_alias<const symx_plugin*()>(SYMX_PLUGIN_ENTRY);
+  if (elf.entry == EntrySymbol::kData) {
+    throw PluginError(path + ": entry symbol '" SYMX_PLUGIN_ENTRY
+                      "' is data, not a function (a Boost.DLL alias from an older SDK): rebuild the plugin "
+                      "against this SDK");
+  }
+  // 5. load it in a short-lived child first: a crash there is a message here
+  const std::string probe = ProbePlugin(file.fd, path, expected_name);
+  if (!probe.empty()) throw PluginError(probe);
+  // 6. now load exactly that file
+  const int fd = KeepLoadedFd(file.fd);
+  owned.fd = -1;
+  std::shared_ptr<PluginLibrary> out(new PluginLibrary());
+  out->path_ = path;
+  out->handle_ = ::dlopen(("/proc/self/fd/" + std::to_string(fd)).c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (out->handle_ == nullptr) {
+    const char* err = ::dlerror();
+    throw PluginError(path + ": cannot load shared library: " + PluginText(err ? err : "unknown error"));
+  }
+  void* sym = ::dlsym(out->handle_, SYMX_PLUGIN_ENTRY);
+  if (sym == nullptr) {
+    throw PluginError(path + ": entry symbol '" SYMX_PLUGIN_ENTRY
+                      "' not found (export the plugin with SYMX_PLUGIN(Class))");
+  }
+  symx_plugin_entry_fn entry;
+  std::memcpy(&entry, &sym, sizeof(entry));
   const symx_plugin* d = entry();
-  if (d == nullptr) throw PluginError(path + ": entry symbol '" SYMX_PLUGIN_ENTRY "' returned no descriptor");
-  // 5. ABI version, then struct size, then name
-  if (d->abi_version != SYMX_PLUGIN_ABI_VERSION) {
-    throw PluginError(path + ": plugin ABI version " + std::to_string(d->abi_version) +
-                      ", this runtime speaks version " + std::to_string(SYMX_PLUGIN_ABI_VERSION) +
-                      " (rebuild the plugin against this SDK)");
-  }
-  if (d->struct_size != sizeof(symx_plugin)) {
-    throw PluginError(path + ": plugin descriptor is " + std::to_string(d->struct_size) +
-                      " bytes, expected " + std::to_string(sizeof(symx_plugin)) +
-                      " (built against a mismatched plugin_abi.h)");
-  }
-  if (d->name == nullptr || expected_name != d->name) {
-    throw PluginError(path + ": plugin calls itself '" + std::string(d->name ? d->name : "(null)") +
-                      "', expected '" + expected_name + "'");
-  }
-  if (d->create == nullptr || d->destroy == nullptr || d->transform_obs == nullptr ||
-      d->transform_action == nullptr) {
-    throw PluginError(path + ": plugin descriptor has a null function pointer");
-  }
+  // 7. ABI version, struct size, name, function pointers (the probe said the same)
+  const std::string problem = CheckDescriptor(d, expected_name, path);
+  if (!problem.empty()) throw PluginError(problem);
   out->descriptor_ = d;
   return out;
 }
 
-PluginLibrary::~PluginLibrary() = default;
+PluginLibrary::~PluginLibrary() {
+  if (handle_ != nullptr) ::dlclose(handle_);
+}
+
 
 std::vector<std::string> PluginLibrary::param_names() const {
   std::vector<std::string> out;
@@ -174,7 +185,7 @@ SymmetryTransform::SymmetryTransform(std::string name, std::shared_ptr<PluginLib
   char error[kErrorSize] = "";
   if (d.create(c_params.data(), static_cast<int32_t>(c_params.size()), obs_dim, act_dim, &instance_,
                error, sizeof(error)) != SYMX_OK) {
-    throw PluginError(who + ": rejected its parameters: " + error);
+    throw PluginError(who + ": rejected its parameters: " + PluginMessage(error));
   }
   if (instance_ == nullptr) throw PluginError(who + ": create() returned no instance");
 }
@@ -196,7 +207,7 @@ void SymmetryTransform::TransformObs(const float* obs, float* out, int64_t rows)
   char error[kErrorSize] = "";
   if (library_->descriptor().transform_obs(instance_, obs, out, rows, obs_dim_, error,
                                            sizeof(error)) != SYMX_OK) {
-    throw PluginError("plugin '" + name_ + "': transform_obs failed: " + error);
+    throw PluginError("plugin '" + name_ + "': transform_obs failed: " + PluginMessage(error));
   }
   CheckFinite(out, rows, obs_dim_, "transform_obs");
 }
@@ -207,7 +218,7 @@ void SymmetryTransform::TransformObsWith(const float* reference, const float* ob
   if (with == nullptr) return TransformObs(obs, out, rows);
   char error[kErrorSize] = "";
   if (with(instance_, reference, obs, out, rows, obs_dim_, error, sizeof(error)) != SYMX_OK) {
-    throw PluginError("plugin '" + name_ + "': transform_obs_with failed: " + error);
+    throw PluginError("plugin '" + name_ + "': transform_obs_with failed: " + PluginMessage(error));
   }
   CheckFinite(out, rows, obs_dim_, "transform_obs_with");
 }
@@ -217,7 +228,7 @@ void SymmetryTransform::TransformAction(const float* obs, const float* action, f
   char error[kErrorSize] = "";
   if (library_->descriptor().transform_action(instance_, obs, action, out, rows, obs_dim_, act_dim_,
                                               error, sizeof(error)) != SYMX_OK) {
-    throw PluginError("plugin '" + name_ + "': transform_action failed: " + error);
+    throw PluginError("plugin '" + name_ + "': transform_action failed: " + PluginMessage(error));
   }
   CheckFinite(out, rows, act_dim_, "transform_action");
 }

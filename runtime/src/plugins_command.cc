@@ -1,9 +1,11 @@
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <set>
+#include <map>
 
 #include "symx/envs/widowx_spec.h"
 #include "symx/runtime/commands.h"
+#include "symx/runtime/plugin_checks.h"
 #include "symx/runtime/plugin_loader.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
@@ -15,10 +17,25 @@ namespace {
 
 void PrintLibrary(const PluginLibrary& lib) {
   const symx_plugin& d = lib.descriptor();
-  std::printf("  %-14s abi %u  params [%s]%s\n    %s\n    %s\n", d.name, d.abi_version,
-              JoinNames(lib.param_names()).c_str(),
-              (d.flags & SYMX_PLUGIN_INVOLUTION) ? "  involution" : "", d.description ? d.description : "",
-              lib.path().c_str());
+  std::vector<std::string> params;
+  for (const auto& p : lib.param_names()) params.push_back(PluginText(p.c_str(), 256));
+  std::printf("  %-14s abi %u  params [%s]%s\n    %s\n    %s\n", PluginText(d.name, 256).c_str(), d.abi_version,
+              JoinNames(params).c_str(), (d.flags & SYMX_PLUGIN_INVOLUTION) ? "  involution" : "",
+              PluginText(d.description).c_str(), lib.path().c_str());
+}
+
+// libsymx_*.so files in dir, sorted (a folder that cannot be read has none)
+std::vector<fs::path> LibrariesIn(const std::string& dir) {
+  std::vector<fs::path> out;
+  std::error_code ec;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string file = it->path().filename().string();
+    if (file.size() > 11 && file.rfind("libsymx_", 0) == 0 && it->path().extension() == ".so") {
+      out.push_back(it->path());
+    }
+  }
+  std::sort(out.begin(), out.end());
+  return out;
 }
 
 }  // namespace
@@ -36,18 +53,23 @@ int PluginsCommand(const std::string& config_path) {
     std::printf("plugin search path:\n");
     for (const auto& d : search) std::printf("  %s\n", d.c_str());
     std::printf("plugin libraries found:\n");
-    std::set<std::string> seen;
+    // every library in every folder: broken ones are listed as unusable (the
+    // probe keeps a crashing one out of this process), shadowed ones as such
+    std::map<std::string, std::string> first;  // name -> the path a bare name finds
     int failures = 0;
     for (const auto& dir : search) {
-      std::error_code ec;
-      for (const auto& entry : fs::directory_iterator(dir, ec)) {
-        const std::string file = entry.path().filename().string();
-        if (file.rfind("libsymx_", 0) != 0 || entry.path().extension() != ".so") continue;
-        const std::string name = file.substr(8, file.size() - 11);
-        if (!seen.insert(name).second) continue;  // shadowed by an earlier folder
+      for (const fs::path& file : LibrariesIn(dir)) {
+        const std::string f = file.filename().string();
+        const std::string name = f.substr(8, f.size() - 11);
+        const auto [it, fresh] = first.emplace(name, file.string());
+        if (!fresh) {
+          std::printf("  %-14s shadowed by %s\n    %s\n", name.c_str(), it->second.c_str(), file.c_str());
+          continue;
+        }
         try {
-          PrintLibrary(*PluginLibrary::Open(entry.path().string(), search));
-        } catch (const PluginError& e) {
+          PrintLibrary(*PluginLibrary::Open(file.string(), search));
+          std::fflush(stdout);  // the listing so far survives whatever comes next
+        } catch (const std::exception& e) {
           std::printf("  %-14s unusable: %s\n", name.c_str(), e.what());
           ++failures;
         }

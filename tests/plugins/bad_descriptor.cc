@@ -1,7 +1,5 @@
 // Hand-made descriptors that break the ABI: built twice, once with
 // SYMX_TEST_BAD_ABI (wrong version) and once with SYMX_TEST_BAD_SIZE.
-#include <boost/dll/alias.hpp>
-
 #include "symx/plugin_abi.h"
 
 namespace {
@@ -31,4 +29,4 @@ const symx_plugin* Descriptor() {
 
 }  // namespace
 
-BOOST_DLL_ALIAS(Descriptor, symx_plugin_entry)
+extern "C" const symx_plugin* symx_plugin_entry(void) { return Descriptor(); }

@@ -4,9 +4,13 @@
  * compiler still loads. Most authors never touch this header directly: they
  * write a C++ class and export it with SYMX_PLUGIN (plugin_sdk.h).
  *
- * A plugin is a shared library that exports, through BOOST_DLL_ALIAS, a
- * function named SYMX_PLUGIN_ENTRY ("symx_plugin_entry") of type
- * symx_plugin_entry_fn returning a pointer to a static symx_plugin.
+ * A plugin is a shared library that exports a plain C function
+ *   const symx_plugin* symx_plugin_entry(void);
+ * (declared below with default visibility, so defining it exports it even
+ * under -fvisibility=hidden) returning a pointer to a static symx_plugin.
+ * SYMX_PLUGIN defines it for C++ authors; a C plugin defines it itself
+ * (tests/plugins/mirror_c.c). A data symbol of that name (the Boost.DLL alias
+ * of earlier symx SDKs) is refused with "rebuild the plugin against this SDK".
  *
  * Semantics: transform_obs maps a batch of observations o to o^m;
  * transform_action maps the actions chosen for o^m back to actions for the
@@ -73,6 +77,15 @@ typedef struct symx_plugin {
 } symx_plugin;
 
 typedef const symx_plugin* (*symx_plugin_entry_fn)(void);
+
+#if defined(__GNUC__)
+#define SYMX_PLUGIN_EXPORT __attribute__((visibility("default")))
+#else
+#define SYMX_PLUGIN_EXPORT
+#endif
+
+/* The entry point every plugin defines (exactly once per library). */
+SYMX_PLUGIN_EXPORT const symx_plugin* symx_plugin_entry(void);
 
 #ifdef __cplusplus
 }

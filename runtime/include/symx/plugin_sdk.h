@@ -24,7 +24,6 @@
 #ifndef SYMX_PLUGIN_SDK_H_
 #define SYMX_PLUGIN_SDK_H_
 
-#include <boost/dll/alias.hpp>
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -210,13 +209,11 @@ struct Adapter {
 }  // namespace sdk
 }  // namespace symx
 
-// Exports class T as this library's symx plugin (once per library).
-#define SYMX_PLUGIN(T)                                                             \
-  namespace symx_plugin_export {                                                   \
-  const symx_plugin* symx_plugin_descriptor() {                                    \
-    return ::symx::sdk::detail::Adapter<T>::Descriptor();                          \
-  }                                                                                \
-  }                                                                                \
-  BOOST_DLL_ALIAS(symx_plugin_export::symx_plugin_descriptor, symx_plugin_entry)
+// Exports class T as this library's symx plugin (once per library): defines
+// the ABI's entry function, extern "C" with default visibility.
+#define SYMX_PLUGIN(T)                                                \
+  extern "C" SYMX_PLUGIN_EXPORT const symx_plugin* symx_plugin_entry(void) { \
+    return ::symx::sdk::detail::Adapter<T>::Descriptor();             \
+  }
 
 #endif  // SYMX_PLUGIN_SDK_H_

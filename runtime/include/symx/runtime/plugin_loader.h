@@ -1,7 +1,9 @@
-// Loading symmetry plugins (plugin_abi.h) with Boost.DLL, and the checks the
-// host makes, in order, each with its own message: file found (listing the
-// searched paths), not writable by others, a shared library, entry symbol
-// found, ABI version, struct size, name, parameters declared, dimensions.
+// Loading symmetry plugins (plugin_abi.h), and the checks the host makes, in
+// order, each with its own message: file found (listing the searched paths),
+// opened once and not replaceable by others (the descriptor and every folder
+// up to /, see secure_file.h), a sound ELF shared library (elf_check.h), entry
+// function exported, loads cleanly in a child probe (plugin_probe.h), ABI
+// version, struct size, name, parameters declared, dimensions.
 #pragma once
 
 #include <cstdint>
@@ -12,10 +14,6 @@
 #include <vector>
 
 #include "symx/plugin_abi.h"
-
-namespace boost::dll {
-class shared_library;
-}
 
 namespace symx {
 
@@ -49,7 +47,7 @@ class PluginLibrary {
 
  private:
   PluginLibrary() = default;
-  std::unique_ptr<boost::dll::shared_library> library_;
+  void* handle_ = nullptr;  // dlopen handle, dlclosed with the last reference
   const symx_plugin* descriptor_ = nullptr;
   std::string path_;
 };
