@@ -106,7 +106,7 @@ TEST(PluginProbe, CostsAFewMillisecondsPerLibrary) {
   start = Clock::now();
   for (int i = 0; i < kRounds; ++i) PluginLibrary::Open("reflection", dirs);
   const double open_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / kRounds;
-  std::printf("per library: probe %.2f ms, whole Open (checks, probe, dlopen) %.2f ms\n", probe_ms, open_ms);
+  std::printf("per library: probe %.2f ms, Open of a file already probed in this process %.2f ms\n", probe_ms, open_ms);
   RecordProperty("probe_ms", std::to_string(probe_ms));
   EXPECT_LT(probe_ms, 250.0);
 }

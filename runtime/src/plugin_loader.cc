@@ -28,17 +28,36 @@ constexpr size_t kErrorSize = 512;
 
 // The library is loaded as /proc/self/fd/N, and the dynamic loader reuses a
 // loaded library whose name matches. So a descriptor once loaded is never
-// closed (its number is never reused for another file); one per distinct file.
-int KeepLoadedFd(int fd) {
-  static std::mutex mutex;
-  static std::map<std::pair<dev_t, ino_t>, int> kept;
-  struct stat st;
-  if (::fstat(fd, &st) != 0) return fd;
-  std::lock_guard<std::mutex> lock(mutex);
-  auto [it, inserted] = kept.emplace(std::make_pair(st.st_dev, st.st_ino), fd);
-  if (!inserted) ::close(fd);  // the same file, already held open
-  return it->second;
-}
+// closed (its number is never reused for another file); one per distinct file,
+// which also tells which files already passed the probe in this process.
+class LoadedFiles {
+ public:
+  static LoadedFiles& Get() {
+    static LoadedFiles* files = new LoadedFiles();  // never destroyed: its fds stay open
+    return *files;
+  }
+  // the fd kept for the file behind fd, or -1
+  int Find(int fd) {
+    struct stat st;
+    if (::fstat(fd, &st) != 0) return -1;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = kept_.find({st.st_dev, st.st_ino});
+    return it == kept_.end() ? -1 : it->second;
+  }
+  // keeps fd (or closes it if its file is already kept); returns the kept one
+  int Keep(int fd) {
+    struct stat st;
+    if (::fstat(fd, &st) != 0) return fd;
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto [it, inserted] = kept_.emplace(std::make_pair(st.st_dev, st.st_ino), fd);
+    if (!inserted) ::close(fd);
+    return it->second;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::map<std::pair<dev_t, ino_t>, int> kept_;
+};
 
 // A plugin's error buffer after a call: always terminated, always one line.
 std::string PluginMessage(char (&error)[kErrorSize]) {
@@ -118,10 +137,13 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
                       "against this SDK");
   }
   // 5. load it in a short-lived child first: a crash there is a message here
-  const std::string probe = ProbePlugin(file.fd, path, expected_name);
-  if (!probe.empty()) throw PluginError(probe);
+  // (once per file and process: a file loaded before has passed already)
+  if (LoadedFiles::Get().Find(file.fd) < 0) {
+    const std::string probe = ProbePlugin(file.fd, path, expected_name);
+    if (!probe.empty()) throw PluginError(probe);
+  }
   // 6. now load exactly that file
-  const int fd = KeepLoadedFd(file.fd);
+  const int fd = LoadedFiles::Get().Keep(file.fd);
   owned.fd = -1;
   std::shared_ptr<PluginLibrary> out(new PluginLibrary());
   out->path_ = path;
