@@ -31,7 +31,7 @@ const std::string kMirror = std::string(SYMX_TEST_PLUGIN_DIR) + "/libsymx_mirror
 ElfReport Check(const std::vector<unsigned char>& bytes) {
   // a copy of exactly the bytes, so ASan sees any read past the end
   std::unique_ptr<unsigned char[]> exact(new unsigned char[bytes.size() + 1]);
-  std::memcpy(exact.get(), bytes.data(), bytes.size());
+  if (!bytes.empty()) std::memcpy(exact.get(), bytes.data(), bytes.size());
   return CheckElf(exact.get(), bytes.size(), "symx_plugin_entry");
 }
 
