@@ -40,7 +40,7 @@ install(TARGETS symx_plugin_probe RUNTIME DESTINATION libexec/symx)
 # plugin loading (dlopen of the checked descriptor)
 add_library(symx_plugins_host STATIC src/plugin_loader.cc src/plugin_probe_client.cc)
 target_include_directories(symx_plugins_host PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_plugins_host PUBLIC symx_common symx_plugin_checks ${CMAKE_DL_LIBS})
+target_link_libraries(symx_plugins_host PUBLIC symx_common symx_plugin_checks Boost::filesystem ${CMAKE_DL_LIBS})
 target_compile_options(symx_plugins_host PRIVATE ${SYMX_WARNINGS})
 add_dependencies(symx_plugins_host symx_plugin_probe)  # whatever loads plugins needs the probe
 

@@ -109,3 +109,5 @@ target_include_directories(isolated_plugin_test PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_compile_definitions(isolated_plugin_test PRIVATE ${SYMX_TEST_DEFINITIONS})
 add_dependencies(isolated_plugin_test symx_plugin_crashing symx_plugin_reflection symx_plugin_rotation
   symx_plugin_server)
+add_dependencies(verify_command_test symx_plugin_crashing)
+add_dependencies(run_command_test symx_plugin_crashing)

@@ -439,5 +439,30 @@ TEST_F(RunCommandTest, AfterFreshAndCtrlCTheHintIsTheCommandThatResumes) {
   EXPECT_THAT(resumed.output, HasSubstr("already done"));
 }
 
+TEST_F(RunCommandTest, IsolatedPluginsGiveTheSameEpisodesAndACrashNamesThePlugin) {
+  const std::string host = Config();
+  ASSERT_EQ(Symx("run --output " + dir_ + "/host " + host).status, 0);
+  // the same plugins, each instance in a child process: the same bytes
+  std::string text = ReadFile(host);
+  for (const char* lib : {"library: reflection}", "library: rotation}"}) {
+    const auto at = text.find(lib);
+    ASSERT_NE(at, std::string::npos);
+    text.insert(at + std::string(lib).size() - 1, ", isolate: true");
+  }
+  const std::string isolated = testing::WriteText(dir_ + "/isolated.yaml", text);
+  const Result r = Symx("run --output " + dir_ + "/isolated " + isolated);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(ReadFile(dir_ + "/isolated/episodes.csv"), ReadFile(dir_ + "/host/episodes.csv"));
+  // a plugin that segfaults in its action map after 3 good calls: one line, the run fails, symx lives
+  const std::string crash = Config(
+      "  - {name: boom, library: crashing, isolate: true, params: {fault: segv, in: action, after: 3}}\n",
+      "  crashy: {candidates: [boom]}\n");
+  const Result c = Symx("run --policy crashy --output " + dir_ + "/crash " + crash);
+  EXPECT_EQ(c.status, 1) << c.output;
+  EXPECT_EQ(std::count(c.output.begin(), c.output.end(), '\n'), 2) << c.output;  // the plan line and the error
+  EXPECT_THAT(c.output, AllOf(HasSubstr("policy 'crashy'"),
+                              HasSubstr("plugin 'boom': crashed in transform_action (SIGSEGV)")));
+}
+
 }  // namespace
 }  // namespace symx

@@ -1,6 +1,6 @@
 // `symx verify` through the real binary: verdict and report on stdout (and
 // nothing else there), --json, every allowed --clip-states value, exit
-// statuses, --model rollouts through the real model loader, --isolate refused.
+// statuses, --model rollouts through the real model loader, --isolate.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
@@ -139,11 +139,28 @@ TEST_F(VerifyCommandTest, ChecksTheStatesAModelVisits) {
   EXPECT_THAT(bad.err, AllOf(HasSubstr("symx verify: "), HasSubstr("none.pt")));
 }
 
-TEST_F(VerifyCommandTest, IsolateIsRefusedUntilItIsWired) {
-  const Result r = Symx("verify " + kShipped + " --isolate", dir_);
-  EXPECT_EQ(r.status, 1);
-  EXPECT_EQ(r.out, "");
-  EXPECT_THAT(r.err, HasSubstr("symx verify: --isolate is not yet available"));
+TEST_F(VerifyCommandTest, IsolateGivesTheSameReportAndNamesAPluginThatCrashes) {
+  // the shipped symmetries: the same report in a child process as in the host
+  const std::string args = "verify " + kShipped + " --states 30 --clip-states 5";
+  const Result host = Symx(args, dir_);
+  const Result isolated = Symx(args + " --isolate", dir_);
+  EXPECT_EQ(host.status, 0) << host.err;
+  EXPECT_EQ(isolated.status, 0) << isolated.err;
+  EXPECT_EQ(isolated.out, host.out);
+  // a plugin that segfaults inside transform_obs: in the host it would kill
+  // verify; isolated it is one line naming the plugin, the call and the signal
+  const std::string config = Config("{name: boom, library: crashing, params: {fault: segv, in: obs}}");
+  const Result r = Symx("verify " + config + " --states 5 --isolate", dir_);
+  EXPECT_EQ(r.status, 1) << r.out << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+  EXPECT_THAT(r.err, AllOf(HasSubstr("symx verify: "), HasSubstr("plugin 'boom'"),
+                           HasSubstr("crashed in transform_obs (SIGSEGV)")));
+  // the same plugin with `isolate: true` in the config, without the flag
+  const std::string per_plugin =
+      Config("{name: boom, library: crashing, isolate: true, params: {fault: abort, in: action}}");
+  const Result a = Symx("verify " + per_plugin + " --states 5", dir_);
+  EXPECT_EQ(a.status, 1) << a.out << a.err;
+  EXPECT_THAT(a.err, HasSubstr("plugin 'boom': crashed in transform_action (SIGABRT)"));
 }
 
 }  // namespace

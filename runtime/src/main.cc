@@ -92,7 +92,7 @@ int main(int argc, char** argv) {
   verify->add_option("--model", verify_options.model, "also check the states this model's base policy visits (.pt)");
   verify->add_option("--model-episodes", verify_options.model_episodes, "episodes rolled out with --model")
       ->check(CLI::Range(1, 1000));
-  verify->add_flag("--isolate", verify_options.isolate, "run plugins in a child process (not yet available)");
+  verify->add_flag("--isolate", verify_options.isolate, "run every plugin in a child process: a crash there is an error naming it (docs/isolation.md)");
 
   std::string train_config;
   bool train_no_progress = false;

@@ -1,9 +1,9 @@
 #include "symx/runtime/plugin_loader.h"
 
-#include <dlfcn.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <boost/dll/shared_library.hpp>
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "symx/runtime/elf_check.h"
+#include "symx/runtime/isolated_plugin.h"
 #include "symx/runtime/paths.h"
 #include "symx/runtime/plugin_checks.h"
 #include "symx/runtime/plugin_probe.h"
@@ -147,18 +148,19 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
   owned.fd = -1;
   std::shared_ptr<PluginLibrary> out(new PluginLibrary());
   out->path_ = path;
-  out->handle_ = ::dlopen(("/proc/self/fd/" + std::to_string(fd)).c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (out->handle_ == nullptr) {
-    const char* err = ::dlerror();
-    throw PluginError(path + ": cannot load shared library: " + PluginText(err ? err : "unknown error"));
+  out->fd_ = fd;
+  // Boost.DLL loads the checked descriptor itself, not the path (no race)
+  try {
+    out->library_ = std::make_unique<boost::dll::shared_library>(
+        "/proc/self/fd/" + std::to_string(fd), boost::dll::load_mode::rtld_local | boost::dll::load_mode::rtld_now);
+  } catch (const std::exception& e) {
+    throw PluginError(path + ": cannot load shared library: " + PluginText(e.what()));
   }
-  void* sym = ::dlsym(out->handle_, SYMX_PLUGIN_ENTRY);
-  if (sym == nullptr) {
+  if (!out->library_->has(SYMX_PLUGIN_ENTRY)) {
     throw PluginError(path + ": entry symbol '" SYMX_PLUGIN_ENTRY
                       "' not found (export the plugin with SYMX_PLUGIN(Class))");
   }
-  symx_plugin_entry_fn entry;
-  std::memcpy(&entry, &sym, sizeof(entry));
+  symx_plugin_entry_fn entry = &out->library_->get<const symx_plugin*()>(SYMX_PLUGIN_ENTRY);
   const symx_plugin* d = entry();
   // 7. ABI version, struct size, name, function pointers (the probe said the same)
   const std::string problem = CheckDescriptor(d, expected_name, path);
@@ -167,9 +169,7 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
   return out;
 }
 
-PluginLibrary::~PluginLibrary() {
-  if (handle_ != nullptr) ::dlclose(handle_);
-}
+PluginLibrary::~PluginLibrary() = default;
 
 
 std::vector<std::string> PluginLibrary::param_names() const {
@@ -182,7 +182,7 @@ std::vector<std::string> PluginLibrary::param_names() const {
 
 SymmetryTransform::SymmetryTransform(std::string name, std::shared_ptr<PluginLibrary> library,
                                      const std::vector<std::pair<std::string, std::string>>& params,
-                                     int obs_dim, int act_dim)
+                                     int obs_dim, int act_dim, const TransformOptions& options)
     : name_(std::move(name)), library_(std::move(library)), obs_dim_(obs_dim), act_dim_(act_dim) {
   const symx_plugin& d = library_->descriptor();
   const std::string who = "plugin '" + name_ + "' (" + library_->path() + ")";
@@ -201,6 +201,13 @@ SymmetryTransform::SymmetryTransform(std::string name, std::shared_ptr<PluginLib
     throw PluginError(who + ": plugin needs obs_dim " + std::to_string(d.obs_dim) + ", act_dim " +
                       std::to_string(d.act_dim) + "; the environment has " +
                       std::to_string(obs_dim) + ", " + std::to_string(act_dim));
+  }
+  if (options.isolate) {
+    IsolatedPluginOptions isolated;
+    isolated.timeout_s = options.isolate_timeout_s;
+    isolated.library_fd = library_->fd();
+    isolated_ = IsolatedPlugin::Start(name_, library_->path(), params, obs_dim, act_dim, isolated);
+    return;
   }
   std::vector<symx_param> c_params;
   for (const auto& [key, value] : params) c_params.push_back({key.c_str(), value.c_str()});
@@ -226,6 +233,7 @@ void SymmetryTransform::CheckFinite(const float* out, int64_t rows, int dim, con
 }
 
 void SymmetryTransform::TransformObs(const float* obs, float* out, int64_t rows) const {
+  if (isolated_) return isolated_->TransformObs(obs, out, rows);
   char error[kErrorSize] = "";
   if (library_->descriptor().transform_obs(instance_, obs, out, rows, obs_dim_, error,
                                            sizeof(error)) != SYMX_OK) {
@@ -237,6 +245,7 @@ void SymmetryTransform::TransformObs(const float* obs, float* out, int64_t rows)
 void SymmetryTransform::TransformObsWith(const float* reference, const float* obs, float* out,
                                          int64_t rows) const {
   const auto with = library_->descriptor().transform_obs_with;
+  if (isolated_ && with != nullptr) return isolated_->TransformObsWith(reference, obs, out, rows);
   if (with == nullptr) return TransformObs(obs, out, rows);
   char error[kErrorSize] = "";
   if (with(instance_, reference, obs, out, rows, obs_dim_, error, sizeof(error)) != SYMX_OK) {
@@ -247,6 +256,7 @@ void SymmetryTransform::TransformObsWith(const float* reference, const float* ob
 
 void SymmetryTransform::TransformAction(const float* obs, const float* action, float* out,
                                         int64_t rows) const {
+  if (isolated_) return isolated_->TransformAction(obs, action, out, rows);
   char error[kErrorSize] = "";
   if (library_->descriptor().transform_action(instance_, obs, action, out, rows, obs_dim_, act_dim_,
                                               error, sizeof(error)) != SYMX_OK) {

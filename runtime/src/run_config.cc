@@ -131,10 +131,11 @@ std::vector<PluginConfig> ReadPlugins(const YamlValue& value) {
   std::vector<PluginConfig> plugins;
   std::set<std::string> names;
   for (const YamlValue& item : value.Items()) {
-    YamlMap m(item, {"name", "library", "params"});
+    YamlMap m(item, {"name", "library", "params", "isolate"});
     PluginConfig p;
     p.name = SafeName(m.Child("name"), m.Get<std::string>("name"), "plugin");
     p.library = m.Get<std::string>("library");
+    p.isolate = m.Get<bool>("isolate", false);
     p.where = item.Where();
     if (p.name == "identity") m.Child("name").Fail("'identity' is built in; choose another name");
     if (!names.insert(p.name).second) {
@@ -326,7 +327,9 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
     out << YAML::BeginMap << YAML::Key << "name" << YAML::Value << p.name << YAML::Key << "library"
         << YAML::Value << p.library << YAML::Key << "params" << YAML::Value << YAML::BeginMap;
     for (const auto& [k, v] : p.params) out << YAML::Key << k << YAML::Value << v;
-    out << YAML::EndMap << YAML::EndMap;
+    out << YAML::EndMap;
+    if (p.isolate) out << YAML::Key << "isolate" << YAML::Value << true;
+    out << YAML::EndMap;
   }
   out << YAML::EndSeq;
   out << YAML::Key << "policies" << YAML::Value << YAML::BeginMap;

@@ -39,8 +39,10 @@ SymmetrySet SymmetrySet::Instantiate() const {
 }
 
 void SymmetrySet::Add(const Declared& plugin) {
+  TransformOptions options;
+  options.isolate = plugin.config.isolate;
   transforms_.push_back(std::make_unique<SymmetryTransform>(plugin.config.name, plugin.library,
-                                                            plugin.config.params, obs_dim_, act_dim_));
+                                                            plugin.config.params, obs_dim_, act_dim_, options));
   by_name_[plugin.config.name] = transforms_.back().get();
 }
 

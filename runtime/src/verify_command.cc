@@ -15,10 +15,6 @@
 namespace symx {
 namespace {
 
-// TODO(lead): set to true once SymmetrySet::Load (below) can hand out
-// transforms that run in the isolated plugin runner; until then --isolate is
-// refused rather than silently ignored.
-constexpr bool kIsolatedRunnerWired = false;
 
 // start states checked: those of the config's episodes, up to this many
 constexpr int kMaxStartStates = 10000;
@@ -52,15 +48,14 @@ TaskStateSet VisitedStates(const std::string& path, const EnvConfig& env, int ep
 
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& given) {
   try {
-    if (given.isolate && !kIsolatedRunnerWired) {
-      throw ConfigError("--isolate is not yet available in this build (the isolated plugin runner is not "
-                        "wired into verify); run without it");
+    RunConfig config = LoadRunConfig(config_path, ConfigUse::kPluginsOnly);
+    // --isolate: every plugin runs in a child process, whatever the config says
+    if (given.isolate) {
+      for (auto& p : config.plugins) p.isolate = true;
     }
-    const RunConfig config = LoadRunConfig(config_path, ConfigUse::kPluginsOnly);
     VerifyOptions options = given;
     options.task = config.env.options;
     options.run_batch = config.env.batch > 0 ? std::min(config.env.batch, config.env.episodes) : config.env.episodes;
-    // TODO(lead): with options.isolate, load the transforms through the isolated plugin runner here.
     const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
     // every declared plugin, then every composition the policies use
     std::vector<std::pair<std::string, std::vector<std::string>>> targets;

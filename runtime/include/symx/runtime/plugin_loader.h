@@ -15,7 +15,13 @@
 
 #include "symx/plugin_abi.h"
 
+namespace boost::dll {
+class shared_library;
+}
+
 namespace symx {
+
+class IsolatedPlugin;
 
 class PluginError : public std::runtime_error {
  public:
@@ -43,24 +49,37 @@ class PluginLibrary {
 
   const symx_plugin& descriptor() const { return *descriptor_; }
   const std::string& path() const { return path_; }
+  // the open, checked descriptor of the file (kept for the process's life):
+  // an isolated instance's child loads exactly this file
+  int fd() const { return fd_; }
   std::vector<std::string> param_names() const;
 
  private:
   PluginLibrary() = default;
-  void* handle_ = nullptr;  // dlopen handle, dlclosed with the last reference
+  std::unique_ptr<boost::dll::shared_library> library_;  // unloaded with the last reference
+  int fd_ = -1;
   const symx_plugin* descriptor_ = nullptr;
   std::string path_;
 };
 
+// How an instance runs: in the host process (fast), or isolated in a child
+// process (YAML `isolate: true`), where a crash or hang inside the plugin is
+// an error naming the plugin, the call and the signal (docs/isolation.md).
+struct TransformOptions {
+  bool isolate = false;
+  double isolate_timeout_s = 30.0;  // per call, isolated instances only
+};
+
 // An instance of a plugin with its parameters: one symmetry transform.
-// Thread-safe for concurrent transforms (the ABI requires reentrancy).
+// In-process instances are as reentrant as the plugin is; the runtime gives
+// each job its own instances anyway. Isolated ones serialise their calls.
 class SymmetryTransform {
  public:
   // params: (name, value text) pairs as from YAML. Throws PluginError for an
   // undeclared parameter, a dimension mismatch or a refused create().
   SymmetryTransform(std::string name, std::shared_ptr<PluginLibrary> library,
                     const std::vector<std::pair<std::string, std::string>>& params, int obs_dim,
-                    int act_dim);
+                    int act_dim, const TransformOptions& options = {});
   ~SymmetryTransform();
   SymmetryTransform(const SymmetryTransform&) = delete;
   SymmetryTransform& operator=(const SymmetryTransform&) = delete;
@@ -80,13 +99,15 @@ class SymmetryTransform {
   bool claims_involution() const { return library_->descriptor().flags & SYMX_PLUGIN_INVOLUTION; }
   int obs_dim() const { return obs_dim_; }
   int act_dim() const { return act_dim_; }
+  bool isolated() const { return isolated_ != nullptr; }
 
  private:
   void CheckFinite(const float* out, int64_t rows, int dim, const char* what) const;
 
   std::string name_;
   std::shared_ptr<PluginLibrary> library_;  // outlives instance_
-  void* instance_ = nullptr;
+  void* instance_ = nullptr;                  // in-process instance, or
+  std::unique_ptr<IsolatedPlugin> isolated_;  // the instance in its child process
   int obs_dim_;
   int act_dim_;
 };

@@ -34,6 +34,7 @@ struct PluginConfig {
   std::string name;     // the name policies use
   std::string library;  // bare library name or path
   std::vector<std::pair<std::string, std::string>> params;  // values as text, lists space-joined
+  bool isolate = false; // run each instance in a child process (docs/isolation.md)
   std::string where;    // "file:line: plugins[i]" for error messages
 };
 
