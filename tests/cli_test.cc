@@ -77,5 +77,9 @@ TEST(Cli, PolicyGivenTwiceOrEmptyIsAUsageError) {
   ExpectUsage("run x.yaml --policy", "symx: --policy: 1 required TEXT missing (see symx run --help)");
 }
 
+TEST(Cli, AnEmptyOutputFolderIsAUsageError) {
+  ExpectUsage("run x.yaml -o ''", "symx: --output: expected a results folder, got '' (see symx run --help)");
+}
+
 }  // namespace
 }  // namespace symx

@@ -464,5 +464,16 @@ TEST_F(RunCommandTest, IsolatedPluginsGiveTheSameEpisodesAndACrashNamesThePlugin
                               HasSubstr("plugin 'boom': crashed in transform_action (SIGSEGV)")));
 }
 
+TEST_F(RunCommandTest, OutputOptionRefusesTheConfigsOwnFolderAndAFile) {
+  const std::string config = Config();
+  Result r = Symx("run -o " + dir_ + " " + config);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--output: '" + dir_ + "' is the config's own folder"));
+  r = Symx("run -o " + config + " " + config);
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("exists and is not a folder"));
+  EXPECT_FALSE(fs::exists(dir_ + "/episodes.csv"));
+}
+
 }  // namespace
 }  // namespace symx

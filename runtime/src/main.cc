@@ -152,6 +152,9 @@ int main(int argc, char** argv) {
       if (name.empty()) return UsageError("--policy: expected a policy name, got ''", "run");
       if (!seen.insert(name).second) return UsageError("--policy " + name + ": given twice", "run");
     }
+    if (run->count("--output") > 0 && run_options.output.empty()) {
+      return UsageError("--output: expected a results folder, got ''", "run");
+    }
   }
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;

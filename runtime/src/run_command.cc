@@ -153,7 +153,11 @@ void RemoveIfFile(const fs::path& path) {
 int RunCommand(const std::string& config_path, const RunOptions& options) {
   try {
     RunConfig config = LoadRunConfig(config_path);
-    if (!options.output.empty()) config.output = fs::absolute(options.output).lexically_normal().string();
+    if (!options.output.empty()) {
+      config.output = fs::absolute(options.output).lexically_normal().string();
+      const std::string problem = OutputFolderProblem(options.output, config.output, config.dir);
+      if (!problem.empty()) throw ConfigError("--output: " + problem);
+    }
     if (options.threads > 0) config.threads = options.threads;
     if (!options.figures) config.figures = false;
     if (!options.policies.empty()) {
