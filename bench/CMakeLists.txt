@@ -20,3 +20,10 @@ target_link_libraries(isolation_bench PRIVATE symx_plugins_host benchmark::bench
 target_compile_definitions(isolation_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}")
 target_compile_options(isolation_bench PRIVATE ${SYMX_WARNINGS})
 add_dependencies(isolation_bench symx_plugin_reflection symx_plugin_server)
+
+# the loading checks' cost per library: child probe vs an already loaded library
+add_executable(plugin_probe_bench plugin_probe_bench.cc)
+target_link_libraries(plugin_probe_bench PRIVATE symx_plugins_host benchmark::benchmark)
+target_compile_definitions(plugin_probe_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}")
+target_compile_options(plugin_probe_bench PRIVATE ${SYMX_WARNINGS})
+add_dependencies(plugin_probe_bench symx_plugin_reflection symx_plugin_probe)

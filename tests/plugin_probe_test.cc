@@ -91,26 +91,6 @@ TEST(PluginProbe, ATruncatedLibraryIsAMessageNotASigbus) {
               AllOf(HasSubstr("libsymx_cut.so: not a valid shared library ("), HasSubstr("2000-byte file)")));
 }
 
-TEST(PluginProbe, CostsAFewMillisecondsPerLibrary) {
-  const std::vector<std::string> dirs = {SYMX_PLUGIN_BUILD_DIR};
-  const std::string path = std::string(SYMX_PLUGIN_BUILD_DIR) + "/libsymx_reflection.so";
-  PluginLibrary::Open("reflection", dirs);  // warm the page cache
-  constexpr int kRounds = 20;
-  using Clock = std::chrono::steady_clock;
-  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  ASSERT_GE(fd, 0);
-  auto start = Clock::now();
-  for (int i = 0; i < kRounds; ++i) EXPECT_EQ(ProbePlugin(fd, path, "reflection"), "");
-  const double probe_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / kRounds;
-  ::close(fd);
-  start = Clock::now();
-  for (int i = 0; i < kRounds; ++i) PluginLibrary::Open("reflection", dirs);
-  const double open_ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count() / kRounds;
-  std::printf("per library: probe %.2f ms, Open of a file already probed in this process %.2f ms\n", probe_ms, open_ms);
-  RecordProperty("probe_ms", std::to_string(probe_ms));
-  EXPECT_LT(probe_ms, 250.0);
-}
-
 TEST(PluginProbe, PluginsListsEveryLibraryBrokenOnesIncluded) {
   const std::string dir = testing::MakeTempDir();
   fs::copy_file(std::string(SYMX_TEST_PLUGIN_DIR) + "/libsymx_mirror_x.so", dir + "/libsymx_mirror_x.so");
