@@ -47,6 +47,7 @@ add_subdirectory(envs)
 add_subdirectory(runtime)
 add_subdirectory(plugins)
 add_subdirectory(models)
+add_subdirectory(render)
 
 if(SYMX_BUILD_TESTS)
   enable_testing()

@@ -11,6 +11,7 @@ packages=(
   libboost-dev libboost-filesystem-dev
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libspdlog-dev libfmt-dev
+  libosmesa6-dev ffmpeg               # symx render: MuJoCo offscreen into OSMesa (dlopened), video encoding
   python3-torch python3-numpy python3-matplotlib
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
 )

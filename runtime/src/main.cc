@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "symx/models/train_command.h"
+#include "symx/render/render_command.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
@@ -100,9 +101,26 @@ int main(int argc, char** argv) {
   train->add_option("config", train_config, "training config (YAML)")->required();
   train->add_flag("--no-progress", train_no_progress, "no progress display");
 
+  // symx render (render/, docs/render.md)
+  std::string render_config, render_camera, render_size;
+  symx::RenderOptions render_options;
+  bool render_no_progress = false;
+  auto* render = app.add_subcommand("render", "render an episode under each policy side by side (MuJoCo, headless)");
+  render->add_option("config", render_config, "run config (YAML)")->required();
+  render->add_option("--model", render_options.model, "SET/NAME of a model in the config (or a .pt file)")->required();
+  render->add_option("--policy", render_options.policies, "a policy of the config, one panel each (repeatable)")->required();
+  render->add_option("--episode", render_options.episode, "episode index, as in symx run")->check(IntegerIn(0, symx::kMaxEpisodes - 1));
+  render->add_option("-o,--output", render_options.output, "OUT.png (film strip), OUT.gif or OUT.mp4")->required();
+  render->add_option("--camera", render_camera, "AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, m; default 200,-35,0.8)");
+  render->add_option("--size", render_size, "WxH of one panel (default 320x240)");
+  render->add_option("--fps", render_options.fps, "frames per second of .gif/.mp4")->check(IntegerIn(1, 120));
+  render->add_option("--every", render_options.every, "film strip: every n-th frame")->check(IntegerIn(1, 1000));
+  render->add_flag("--ghost", render_options.ghost, "also draw the winning view's arm and goal, translucent");
+  render->add_flag("--no-progress", render_no_progress, "no progress line");
+
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
-  std::vector<std::string> names = {"run", "verify", "plugins", "train"};  // workflow order
+  std::vector<std::string> names = {"run", "verify", "plugins", "train", "render"};  // workflow order
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
     if (std::find(names.begin(), names.end(), sub->get_name()) == names.end()) names.push_back(sub->get_name());
   }
@@ -165,5 +183,15 @@ int main(int argc, char** argv) {
     return symx::RunTrainCommand(train_config, !train_no_progress);
   }
   if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
+  if (*render) {
+    if (!render_camera.empty() && !symx::ParseCamera(render_camera, &render_options.camera)) {
+      return UsageError("--camera: expected AZIMUTH,ELEVATION,DISTANCE like 150,-25,0.95, got '" + render_camera + "'", "render");
+    }
+    if (!render_size.empty() && !symx::ParseSize(render_size, &render_options.width, &render_options.height)) {
+      return UsageError("--size: expected WxH, each 16..4096, like 320x240, got '" + render_size + "'", "render");
+    }
+    render_options.progress = !render_no_progress;
+    return symx::RenderCommand(render_config, render_options);
+  }
   return 1;
 }

@@ -1,0 +1,14 @@
+# render: `symx render`, headless MuJoCo rendering of episodes (docs/render.md).
+# libOSMesa is opened at run time; ffmpeg is spawned. Neither is linked.
+add_library(symx_render STATIC
+  src/offscreen.cc
+  src/episode.cc
+  src/caption.cc
+  src/film_strip.cc
+  src/encoder.cc
+  src/render_command.cc)
+target_include_directories(symx_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_render PUBLIC symx_runtime symx_envs PRIVATE mujoco::mujoco ${CMAKE_DL_LIBS})
+target_compile_options(symx_render PRIVATE ${SYMX_WARNINGS})
+
+target_link_libraries(symx PRIVATE symx_render)
