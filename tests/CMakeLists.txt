@@ -111,3 +111,9 @@ add_dependencies(isolated_plugin_test symx_plugin_crashing symx_plugin_reflectio
   symx_plugin_server)
 add_dependencies(verify_command_test symx_plugin_crashing)
 add_dependencies(run_command_test symx_plugin_crashing)
+
+# symx render: MuJoCo offscreen into OSMesa, ffmpeg; real models and plugins
+symx_add_test(render_test SOURCES render_test.cc LIBS symx_render symx_test_models)
+target_include_directories(render_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(render_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(render_test symx_plugin_reflection symx)

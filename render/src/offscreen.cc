@@ -101,7 +101,7 @@ OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const WidowXModel> model, i
   s.model = mj_copyModel(nullptr, s.widowx->model());
   s.model->vis.global.offwidth = width;
   s.model->vis.global.offheight = height;
-  s.model->vis.quality.shadowsize = 1024;  // llvmpipe: shadows dominate the cost per frame
+  s.model->vis.quality.shadowsize = 1024;  // a small shadow map: enough at these sizes
   // the MJCF's one top light leaves the arm dark from the side: a brighter headlight
   for (int k = 0; k < 3; ++k) {
     s.model->vis.headlight.ambient[k] = 0.35f;

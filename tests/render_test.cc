@@ -1,0 +1,249 @@
+// symx render (render/): real MuJoCo model, real OSMesa context, real
+// TorchScript model and reflection plugin; the pictures are checked, not only
+// the files: the goal's colour where the goal projects, frames that change as
+// the arm moves, identical frames from two runs, the ghost, and one-line errors.
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "symx/envs/widowx_spec.h"
+#include "symx/render/caption.h"
+#include "symx/render/episode.h"
+#include "symx/render/offscreen.h"
+#include "symx/render/render_command.h"
+#include "symx/runtime/model.h"
+#include "symx/runtime/symmetry_set.h"
+#include "temp_dir.h"
+#include "test_models.h"
+
+namespace symx {
+namespace {
+
+using ::testing::HasSubstr;
+namespace fs = std::filesystem;
+
+constexpr int kW = 96, kH = 72;  // small panels: fast, also under the sanitizers
+
+struct Result {
+  int status;
+  std::string output;
+};
+
+Result Symx(const std::string& args) {
+  const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = ::popen(command.c_str(), "r");
+  std::string output;
+  char buf[4096];
+  size_t n;
+  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
+  const int status = ::pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+int Lines(const std::string& text) {
+  int n = 0;
+  for (char c : text) n += c == '\n';
+  return n;
+}
+
+// the goal sphere (rgba 0.1 0.8 0.1): green well above red and blue
+bool Greenish(const unsigned char* p) { return p[1] > p[0] + 40 && p[1] > p[2] + 40; }
+// the ghost arm (0.25 0.45 1.0, translucent): blue well above red and green
+bool Bluish(const unsigned char* p) { return p[2] > p[0] + 50 && p[2] > p[1] + 20; }
+
+int Count(const Image& image, bool (*pred)(const unsigned char*)) {
+  int n = 0;
+  for (std::size_t i = 0; i < image.rgb.size(); i += 3) n += pred(image.rgb.data() + i);
+  return n;
+}
+
+int Differing(const Image& a, const Image& b) {
+  int n = 0;
+  for (std::size_t i = 0; i < a.rgb.size(); i += 3) {
+    n += a.rgb[i] != b.rgb[i] || a.rgb[i + 1] != b.rgb[i + 1] || a.rgb[i + 2] != b.rgb[i + 2];
+  }
+  return n;
+}
+
+class RenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = testing::MakeTempDir();
+    fs::create_directories(dir_ + "/models");
+    // V = -obs[1] (EE y), so the mirrored view wins once the arm is at y > 0;
+    // a constant action turns the base (q1) and bends the arm: the picture changes
+    std::vector<float> value_w(kObsDim, 0.0f);
+    value_w[1] = -1.0f;
+    testing::SaveLinearModel(dir_ + "/models/m0.pt", value_w, 0.0f,
+                             std::vector<float>(kActDim * kObsDim, 0.0f), {2.0f, 1.0f, -1.0f, 0.5f, 0.0f, 0.0f});
+    config_ = testing::WriteText(dir_ + "/render.yaml",
+                                 "env: {task: widowx_reach, start: fixed, episodes: 5, seed: 7}\n"
+                                 "models: {set: models/*.pt}\n"
+                                 "plugin_path: [" SYMX_PLUGIN_BUILD_DIR "]\n"
+                                 "plugins: [{name: reflect_y, library: reflection, "
+                                 "params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}]\n"
+                                 "policies: {base: {candidates: []}, reflection: {candidates: [reflect_y]}}\n"
+                                 "output: out\n");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  RunConfig Config(int steps = 12) const {
+    RunConfig config = LoadRunConfig(config_);
+    config.env.options.episode_steps = steps;  // a short episode: a few frames
+    return config;
+  }
+  RenderOptions Options() const {
+    RenderOptions o;
+    o.model = "set/m0";
+    o.policies = {"base", "reflection"};
+    o.episode = 2;
+    o.width = kW;
+    o.height = kH;
+    o.progress = false;
+    return o;
+  }
+
+  std::string dir_, config_;
+};
+
+TEST_F(RenderTest, GoalColourAppearsWhereTheGoalProjects) {
+  UseSingleThreadedTorch();
+  const RunConfig config = Config();
+  const auto model = ActorCriticModel::Load(dir_ + "/models/m0.pt", kObsDim, kActDim);
+  const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
+  SymmetryPolicy policy(set.CandidatesOf(config.policies[0]), ChooseMode::kValue, kObsDim, kActDim,
+                        kActionLow, kActionHigh);
+  policy.set_name("base");
+  const RecordedEpisode episode = RecordEpisode(*model, policy, config.env, 2);
+  OffscreenRenderer renderer(WidowXModel::Load(), 160, 120, CameraSpec{});
+  Image image{160, 120, std::vector<unsigned char>(160 * 120 * 3)};
+  PanelContent panel = PanelOf(episode, 0, false);
+  panel.caption_titles.clear();  // no caption over the goal
+  renderer.Render(panel, image.rgb.data());
+  const auto goal = renderer.Project(panel.arm.goal);
+  ASSERT_GT(goal[0], 0);
+  ASSERT_LT(goal[0], 160);
+  ASSERT_GT(goal[1], 0);
+  ASSERT_LT(goal[1], 120);
+  // the centroid of the green pixels sits on the projected goal
+  double sx = 0, sy = 0;
+  int n = 0;
+  for (int y = 0; y < 120; ++y) {
+    for (int x = 0; x < 160; ++x) {
+      if (Greenish(image.rgb.data() + (y * 160 + x) * 3)) {
+        sx += x + 0.5;
+        sy += y + 0.5;
+        ++n;
+      }
+    }
+  }
+  ASSERT_GT(n, 5) << "no goal-coloured pixels";
+  EXPECT_NEAR(sx / n, goal[0], 4.0);
+  EXPECT_NEAR(sy / n, goal[1], 4.0);
+  // moving the goal moves the green: projected elsewhere, rendered elsewhere
+  panel.arm.goal = {0.15, -0.1, 0.3};
+  renderer.Render(panel, image.rgb.data());
+  const auto moved = renderer.Project(panel.arm.goal);
+  const int px = static_cast<int>(moved[0]), py = static_cast<int>(moved[1]);
+  ASSERT_TRUE(px >= 0 && px < 160 && py >= 0 && py < 120);
+  EXPECT_TRUE(Greenish(image.rgb.data() + (py * 160 + px) * 3));
+  EXPECT_GT(std::hypot(moved[0] - goal[0], moved[1] - goal[1]), 5.0);
+}
+
+TEST_F(RenderTest, FramesChangeAsTheArmMovesAndTwoRunsAreIdentical) {
+  UseSingleThreadedTorch();
+  const RunConfig config = Config();
+  const auto first = RenderPanels(config, Options());
+  ASSERT_EQ(first.size(), 2u);
+  ASSERT_EQ(first[0].size(), 13u);  // 12 steps and the state after the last
+  EXPECT_GT(Differing(first[0][0], first[0][12]), 200);
+  EXPECT_GT(Differing(first[0][5], first[0][6]), 0);
+  const auto second = RenderPanels(config, Options());
+  for (std::size_t p = 0; p < first.size(); ++p) {
+    for (std::size_t t = 0; t < first[p].size(); ++t) {
+      ASSERT_EQ(first[p][t].rgb, second[p][t].rgb) << "policy " << p << ", frame " << t;
+    }
+  }
+  // the film strip: a row per policy, a column per 5th frame and the last (0, 5, 10, 12)
+  const auto strip = Compose(first, OutputKind::kPng, 5);
+  ASSERT_EQ(strip.size(), 1u);
+  EXPECT_EQ(strip[0].width, 4 * kW + 3 * 2);
+  EXPECT_EQ(strip[0].height, 2 * kH + 2);
+  const auto frames = Compose(first, OutputKind::kGif, 5);
+  ASSERT_EQ(frames.size(), 13u);
+  EXPECT_EQ(frames[0].width, 2 * kW + 2);
+  // through ffmpeg: a GIF, and no temporary file left
+  const std::string gif = dir_ + "/clip.gif";
+  EncodeFrames(frames, OutputKind::kGif, 10, gif);
+  std::ifstream g(gif, std::ios::binary);
+  std::string magic(6, '\0');
+  g.read(magic.data(), 6);
+  EXPECT_EQ(magic, "GIF89a");
+  for (const auto& entry : fs::directory_iterator(dir_)) {
+    EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
+  }
+}
+
+TEST_F(RenderTest, GhostDrawsTheWinningViewOnlyWhenAskedAndWhenItWon) {
+  UseSingleThreadedTorch();
+  const RunConfig config = Config();
+  RenderOptions options = Options();
+  const auto plain = RenderPanels(config, options);
+  options.ghost = true;
+  const auto ghost = RenderPanels(config, options);
+  // base: the identity always wins, nothing to draw; reflection wins from step 1 here
+  EXPECT_EQ(plain[0][6].rgb, ghost[0][6].rgb);
+  EXPECT_EQ(Count(plain[1][6], Bluish), 0);
+  EXPECT_GT(Count(ghost[1][6], Bluish), 10);
+}
+
+TEST_F(RenderTest, WritesThePngStripThroughTheBinary) {
+  const std::string png = dir_ + "/strip.png";
+  const std::string common = config_ + " --model m0 --policy base --policy reflection --episode 1 --size 32x24 --no-progress ";
+  Result r = Symx("render " + common + "--every 50 -o " + png);
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("ms per frame"));
+  // IHDR: width and height of 3 columns (0, 50, 100) x 2 rows with 2-pixel gaps
+  std::ifstream in(png, std::ios::binary);
+  std::vector<unsigned char> head(24);
+  in.read(reinterpret_cast<char*>(head.data()), 24);
+  ASSERT_EQ(std::string(head.begin() + 1, head.begin() + 4), "PNG");
+  EXPECT_EQ((head[16] << 24) | (head[17] << 16) | (head[18] << 8) | head[19], 3 * 32 + 2 * 2);
+  EXPECT_EQ((head[20] << 24) | (head[21] << 16) | (head[22] << 8) | head[23], 2 * 24 + 2);
+}
+
+TEST_F(RenderTest, BadInputIsOneLineAndNoFile) {
+  const std::string out = dir_ + "/x.png";
+  const std::string base = "render " + config_ + " --no-progress ";
+  struct Case {
+    std::string args;
+    int status;
+    std::string message;
+  } cases[] = {
+      {"--model nosuch --policy base --episode 0 -o " + out, 1, "--model nosuch: no such model"},
+      {"--model m0 --policy nosuch --episode 0 -o " + out, 1, "--policy nosuch: no such policy (have: base, reflection)"},
+      {"--model m0 --policy base --episode 5 -o " + out, 1, "--episode 5: expected 0..4"},
+      {"--model m0 --policy base --episode -1 -o " + out, 2, "--episode"},
+      {"--model m0 --policy base --episode 0 -o " + dir_ + "/x.avi", 1, "expected an output ending in .png"},
+      {"--model m0 --policy base --episode 0 -o " + dir_ + "/no/such/x.png", 1, "does not exist"},
+      {"--model m0 --policy base --episode 0 --size 10x10 -o " + out, 2, "--size: expected WxH"},
+      {"--model m0 --policy base --episode 0 --camera 1,2 -o " + out, 2, "--camera: expected AZIMUTH,ELEVATION,DISTANCE"},
+  };
+  for (const Case& c : cases) {
+    const Result r = Symx(base + c.args);
+    EXPECT_EQ(r.status, c.status) << c.args << "\n" << r.output;
+    EXPECT_THAT(r.output, HasSubstr(c.message)) << c.args;
+    EXPECT_EQ(Lines(r.output), 1) << r.output;
+    EXPECT_FALSE(fs::exists(out)) << c.args;
+  }
+}
+
+}  // namespace
+}  // namespace symx
