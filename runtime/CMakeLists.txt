@@ -51,6 +51,7 @@ add_library(symx_runtime STATIC
   src/policy.cc
   src/evaluator.cc
   src/results.cc
+  src/results_statistics.cc
   src/figures.cc
   src/worker_pool.cc
   src/run_command.cc

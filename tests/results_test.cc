@@ -20,6 +20,7 @@ namespace symx {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 // a job whose episodes succeed `successes` times out of `n`, each returning `ret`
 JobResult Job(const std::string& model, const std::string& policy, int successes, int n, double ret) {
@@ -68,6 +69,86 @@ TEST(Summarize, PaperTermsAgainstTheBaseline) {
   const std::string table = SummaryTable(s);
   EXPECT_THAT(table, HasSubstr("2/3"));
   EXPECT_THAT(table, HasSubstr("identity 75.0% mirror 25.0%"));
+}
+
+// Statistics against the baseline, paired by model: every number below is
+// worked out by hand (or by enumeration here) from the per-model success rates.
+TEST(Summarize, PairedStatisticsAgainstTheBaseline) {
+  const int base_k[] = {5, 9, 2, 6, 3, 7}, mirror_k[] = {10, 9, 4, 8, 5, 9}, rot_k[] = {4, 9, 3, 6, 1, 7};
+  std::vector<JobResult> jobs;
+  for (int m = 0; m < 6; ++m) {
+    const std::string model = "m" + std::to_string(m);
+    jobs.push_back(Job(model, "base", base_k[m], 10, -base_k[m]));
+    jobs.push_back(Job(model, "mirror", mirror_k[m], 10, -mirror_k[m]));
+    jobs.push_back(Job(model, "rot", rot_k[m], 10, -rot_k[m]));
+  }
+  const RunSummary s = Summarize(jobs, "base", stats::BootstrapOptions{500, 7, 0.9});
+  ASSERT_EQ(s.comparisons.size(), 2u) << "the baseline is not compared with itself";
+  const Comparison& mirror = s.comparisons[0];
+  const Comparison& rot = s.comparisons[1];
+  EXPECT_EQ(mirror.policy, "mirror");
+  EXPECT_EQ(mirror.paired_models, 6);
+  // d = 50, 0, 20, 20, 20, 20 (percentage points)
+  EXPECT_NEAR(mirror.success.difference.mean, 130.0 / 6, 1e-9);
+  EXPECT_LE(mirror.success.difference.mean_ci.lo, 130.0 / 6);
+  EXPECT_GE(mirror.success.difference.mean_ci.hi, 130.0 / 6);
+  EXPECT_GE(mirror.success.difference.mean_ci.lo, 0.0) << "every resample of d has a mean >= 0";
+  // all 5 nonzero d positive: of the 2^6 sign flips (zeros included) 2 reach R+ = 15
+  EXPECT_EQ(mirror.success.wilcoxon.method, stats::WilcoxonMethod::kFlips);
+  EXPECT_NEAR(mirror.success.wilcoxon.p, 2.0 * 2 / 64, 1e-12);
+  EXPECT_NEAR(mirror.success.sign.p, 2.0 / 32, 1e-12);
+  // rot: d = -10, 0, 10, 0, -20, 0: R+ = 1.5 of {1.5, 1.5, 3}; 3 of 8 subsets sum to <= 1.5
+  EXPECT_NEAR(rot.success.wilcoxon.p, 2.0 * 3 / 8, 1e-12);
+  // Holm over the two policies: 2 x 0.0625, then max(0.125, 0.75)
+  EXPECT_NEAR(mirror.success.wilcoxon_p_holm, 0.125, 1e-12);
+  EXPECT_NEAR(rot.success.wilcoxon_p_holm, 0.75, 1e-12);
+  // P(mirror > base) by its definition, over all 36 pairs
+  double u = 0;
+  for (int i = 0; i < 6; ++i) {
+    for (int j = 0; j < 6; ++j) u += (mirror_k[i] > base_k[j]) + 0.5 * (mirror_k[i] == base_k[j]);
+  }
+  EXPECT_NEAR(mirror.success.improvement.p, u / 36, 1e-12);
+  // returns are -k: the return comparison mirrors the success one
+  EXPECT_NEAR(mirror.reward.difference.mean, -13.0 / 6, 1e-9);
+  EXPECT_NEAR(mirror.reward.improvement.p, 1 - u / 36, 1e-12);
+
+  const GroupSummary& base = s.groups[0];
+  EXPECT_NEAR(base.success_stats.iqm, (50.0 + 60 + 70 + 30) / 4, 1e-9) << "k = floor(6/4) = 1 trimmed each side";
+  EXPECT_NEAR(base.success_stats.median, 55.0, 1e-9);
+  ASSERT_EQ(base.success_profile.fraction.size(), 101u);
+  EXPECT_NEAR(base.success_profile.fraction[50], 3.0 / 6, 1e-12) << "60, 70, 90 are above 50 %";
+
+  const std::string json = SummaryJson(s);
+  EXPECT_THAT(json, HasSubstr("\"statistics\": {\"resamples\": 500, \"seed\": 7, \"confidence\": 0.9"));
+  EXPECT_THAT(json, HasSubstr("\"paired_models\": 6"));
+  EXPECT_THAT(json, HasSubstr("\"p\": 0.0625, \"p_holm\": 0.125"));
+  EXPECT_THAT(json, HasSubstr("\"success_percent_statistics\": {\"mean\": "));
+  EXPECT_THAT(json, HasSubstr("\"success_profile\": {\"threshold_percent\": [0, 1, 2"));
+  EXPECT_THAT(json, HasSubstr("\"models_success_at_least_baseline\": 6")) << "the old fields stay";
+  const std::string table = SummaryTable(s);
+  EXPECT_THAT(table, HasSubstr("success % IQM [CI]"));
+  EXPECT_THAT(table, HasSubstr("Wilcoxon p (Holm)"));
+  EXPECT_THAT(table, HasSubstr("0.062 (0.125)"));
+  EXPECT_THAT(table, HasSubstr("+21.67 ["));
+  EXPECT_THAT(table, HasSubstr("500 resamples, seed 7"));
+
+  // the same seed gives the same summary; the intervals do not depend on the other policies
+  EXPECT_EQ(SummaryJson(Summarize(jobs, "base", stats::BootstrapOptions{500, 7, 0.9})), json);
+  std::vector<JobResult> without_rot;
+  for (const auto& j : jobs) {
+    if (j.policy != "rot") without_rot.push_back(j);
+  }
+  const RunSummary fewer = Summarize(without_rot, "base", stats::BootstrapOptions{500, 7, 0.9});
+  EXPECT_EQ(fewer.comparisons[0].success.difference.mean_ci.lo, mirror.success.difference.mean_ci.lo);
+  EXPECT_EQ(fewer.groups[1].success_stats.iqm_ci.hi, s.groups[1].success_stats.iqm_ci.hi);
+  EXPECT_NEAR(fewer.comparisons[0].success.wilcoxon_p_holm, 0.0625, 1e-12) << "a family of one";
+}
+
+TEST(Summarize, NoBaselineNoComparisons) {
+  const RunSummary s = Summarize({Job("m0", "mirror", 3, 4, -1.0)}, "");
+  EXPECT_TRUE(s.comparisons.empty());
+  EXPECT_THAT(SummaryJson(s), HasSubstr("\"comparisons\": [],"));
+  EXPECT_THAT(SummaryTable(s), Not(HasSubstr("Wilcoxon")));
 }
 
 TEST(JobFiles, RoundTripAndRejectAnotherFingerprint) {

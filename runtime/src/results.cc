@@ -8,6 +8,7 @@
 #include <map>
 #include <sstream>
 
+#include "results_statistics.h"
 #include "symx/runtime/csv.h"
 #include "symx/runtime/text_util.h"
 
@@ -146,9 +147,11 @@ std::string EpisodesCsv(const std::vector<JobResult>& jobs) {
   return out;
 }
 
-RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline) {
+RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline,
+                     const stats::BootstrapOptions& statistics) {
   RunSummary summary;
   summary.baseline = baseline;
+  summary.statistics = statistics;
   // groups in first-seen order; per group, per model file
   std::map<std::pair<std::string, std::string>, std::size_t> index;
   std::map<std::tuple<std::string, std::string, std::string>, std::pair<double, double>> per_model;
@@ -205,12 +208,13 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
       g.success_at_least = at_least;
     }
   }
+  AddStatistics(&summary);
   return summary;
 }
 
 std::string SummaryJson(const RunSummary& s) {
   std::string out = "{\n  \"baseline\": " + JsonString(s.baseline) + ",\n  \"episodes_per_model\": " +
-                    std::to_string(s.episodes_per_job) + ",\n  \"groups\": [\n";
+                    std::to_string(s.episodes_per_job) + ",\n" + RunStatisticsJson(s) + "  \"groups\": [\n";
   for (std::size_t i = 0; i < s.groups.size(); ++i) {
     const GroupSummary& g = s.groups[i];
     out += "    {\n";
@@ -233,6 +237,7 @@ std::string SummaryJson(const RunSummary& s) {
     // null for the average modes: every view acted, none won
     out += "      \"win_fraction\": " +
            (g.choose == ChooseMode::kValue ? JsonArray(g.win_fraction, JsonNumber) : std::string("null")) + ",\n";
+    out += GroupStatisticsJson(g);
     out += "      \"model_files\": " + JsonArray(g.model_files, JsonString) + ",\n";
     out += "      \"model_success_percent\": " + JsonArray(g.model_success, JsonNumber) + ",\n";
     out += "      \"model_mean_return\": " + JsonArray(g.model_return, JsonNumber) + "\n";
@@ -244,9 +249,9 @@ std::string SummaryJson(const RunSummary& s) {
 std::string SummaryTable(const RunSummary& s) {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-16s %-28s %4s  %-20s  %-18s  %5s  %-9s  %-10s  %s\n", "models",
-                "policy", "n", "success % mean+-std", "return mean+-std", ">90%", "reward up", "success >=",
-                "steps won per candidate");
+  std::snprintf(line, sizeof(line), "%-16s %-28s %4s  %-20s  %-24s  %-18s  %5s  %-9s  %-10s  %s\n", "models",
+                "policy", "n", "success % mean+-std", "success % IQM [CI]", "return mean+-std", ">90%", "reward up",
+                "success >=", "steps won per candidate");
   out += line;
   for (const auto& g : s.groups) {
     std::string wins = g.choose == ChooseMode::kValue ? "" : "all views averaged";
@@ -257,22 +262,31 @@ std::string SummaryTable(const RunSummary& s) {
                                ? "-" : std::to_string(g.reward_improved) + "/" + std::to_string(g.models);
     const std::string ge = g.success_at_least < 0 || g.policy == s.baseline
                                ? "-" : std::to_string(g.success_at_least) + "/" + std::to_string(g.models);
-    std::snprintf(line, sizeof(line), "%-16s %-28s %4d  %8.2f +- %-8.2f  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
+    std::snprintf(line, sizeof(line), "%-16s %-28s %4d  %8.2f +- %-8.2f  %-24s  %7.2f +- %-7.2f  %5d  %-9s  %-10s  %s\n",
                   g.model_set.c_str(), g.policy.c_str(), g.models, g.success_mean, g.success_std,
-                  g.return_mean, g.return_std, g.above_90, up.c_str(), ge.c_str(), wins.c_str());
+                  IntervalCell(g.success_stats.iqm, g.success_stats.iqm_ci).c_str(), g.return_mean, g.return_std,
+                  g.above_90, up.c_str(), ge.c_str(), wins.c_str());
     out += line;
   }
   // the distribution of the models' mean reward (the paper's Fig. 3)
-  std::snprintf(line, sizeof(line), "\n%-16s %-28s  %s\n", "models", "policy",
-                "mean reward per model: min / 25% / median / 75% / max");
+  std::snprintf(line, sizeof(line), "\n%-16s %-28s  %-53s  %s\n", "models", "policy",
+                "mean reward per model: min / 25% / median / 75% / max", "IQM [CI]");
   out += line;
   for (const auto& g : s.groups) {
     const auto& q = g.return_quantiles;
     if (q.size() != 5) continue;
-    std::snprintf(line, sizeof(line), "%-16s %-28s  %7.2f / %7.2f / %7.2f / %7.2f / %7.2f\n", g.model_set.c_str(),
-                  g.policy.c_str(), q[0], q[1], q[2], q[3], q[4]);
+    std::snprintf(line, sizeof(line), "%-16s %-28s  %7.2f / %7.2f / %7.2f / %7.2f / %7.2f  %s\n", g.model_set.c_str(),
+                  g.policy.c_str(), q[0], q[1], q[2], q[3], q[4],
+                  IntervalCell(g.return_stats.iqm, g.return_stats.iqm_ci).c_str());
     out += line;
   }
+  const stats::BootstrapOptions& o = s.statistics;
+  std::snprintf(line, sizeof(line),
+                "IQM: mean of the middle 50 %% of models; [CI]: %g %% percentile bootstrap over models, %d "
+                "resamples, seed %llu\n",
+                100 * o.confidence, o.resamples, static_cast<unsigned long long>(o.seed));
+  out += line;
+  out += ComparisonTable(s);
   return out;
 }
 

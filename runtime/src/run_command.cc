@@ -313,7 +313,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     // a run that fails or is interrupted before this point leaves the previous set whole.
     std::vector<JobResult> results;
     for (auto& job : jobs) results.push_back(std::move(job.result));
-    const RunSummary summary = Summarize(results, config.baseline);
+    const RunSummary summary = Summarize(results, config.baseline, config.statistics);
     RemoveIfFile(out / "summary.json");
     for (const std::string& figure : FigureFiles()) RemoveIfFile(out / figure);
     WriteFileAtomically((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));

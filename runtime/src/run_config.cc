@@ -225,6 +225,23 @@ void CheckJobFileNames(const RunConfig& c, const YamlMap& top) {
   }
 }
 
+// statistics: {resamples, seed, confidence}: how the summary's intervals are drawn
+stats::BootstrapOptions ReadStatistics(const YamlValue& value) {
+  YamlMap m(value, {"resamples", "seed", "confidence"});
+  stats::BootstrapOptions o;
+  o.resamples = m.Get<int>("resamples", 2000);
+  if (o.resamples < 1 || o.resamples > kMaxResamples) {
+    m.Child("resamples").Fail("expected 1 to " + std::to_string(kMaxResamples) + " bootstrap resamples, got " +
+                              std::to_string(o.resamples));
+  }
+  o.seed = m.Get<uint64_t>("seed", 0);
+  o.confidence = m.Get<double>("confidence", 0.95);
+  if (!(o.confidence > 0 && o.confidence < 1)) {
+    m.Child("confidence").Fail("expected a confidence level between 0 and 1 (e.g. 0.95)");
+  }
+  return o;
+}
+
 }  // namespace
 
 RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const std::string& dir,
@@ -233,7 +250,7 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
   c.file = file;
   c.dir = dir;
   YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
-                           "threads", "figures"});
+                           "threads", "figures", "statistics"});
   const bool run = use == ConfigUse::kRun;
   if (run || top.Has("env")) c.env = ReadEnv(top.Child("env"));
   if (run || top.Has("models")) c.model_sets = ReadModels(top.Child("models"), c.dir);
@@ -276,6 +293,7 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
                               std::to_string(c.threads));
   }
   c.figures = top.Get<bool>("figures", true);
+  if (auto statistics = top.Find("statistics")) c.statistics = ReadStatistics(*statistics);
   CheckJobFileNames(c, top);
   return c;
 }
@@ -353,6 +371,9 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   out << YAML::Key << "output" << YAML::Value << c.output;
   out << YAML::Key << "threads" << YAML::Value << c.threads;
   out << YAML::Key << "figures" << YAML::Value << c.figures;
+  out << YAML::Key << "statistics" << YAML::Value << YAML::BeginMap << YAML::Key << "resamples" << YAML::Value
+      << c.statistics.resamples << YAML::Key << "seed" << YAML::Value << c.statistics.seed << YAML::Key
+      << "confidence" << YAML::Value << c.statistics.confidence << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }

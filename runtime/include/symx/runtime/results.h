@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "symx/runtime/evaluator.h"
+#include "symx/runtime/statistics.h"
 
 namespace symx {
 
@@ -43,15 +44,39 @@ struct GroupSummary {
   int success_at_least = -1;                 // success >= baseline's
   std::vector<double> win_fraction;          // share of steps won per candidate (empty when averaged)
   double mean_value_gap = 0;                 // NaN (JSON null) when averaged
+  // over models, with percentile bootstrap intervals (docs/statistics.md)
+  stats::Estimates success_stats, return_stats;
+  stats::Profile success_profile;            // share of models above each success % (0..100)
+};
+
+// One metric of a policy against the baseline, paired by model file.
+struct MetricComparison {
+  stats::Estimates difference;               // of d = policy - baseline per model
+  stats::WilcoxonResult wilcoxon;            // two-sided, zeros dropped, no continuity correction
+  double wilcoxon_p_holm = 0;                // over the policies compared in the model set
+  stats::SignResult sign;
+  double sign_p_holm = 0;
+  stats::Improvement improvement;            // P(policy > baseline), rliable's unpaired definition
+};
+
+struct Comparison {
+  std::string model_set, policy, baseline;
+  int paired_models = 0;
+  MetricComparison success, reward;          // success % and mean episode return
 };
 
 struct RunSummary {
   std::string baseline;
   int episodes_per_job = 0;
   std::vector<GroupSummary> groups;
+  stats::BootstrapOptions statistics;        // resamples, seed and confidence used
+  std::vector<Comparison> comparisons;       // every policy but the baseline, per model set
 };
 
-RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline);
+// Each estimate draws from its own stream, StreamSeed(seed, "<set>/<policy>/<what>"),
+// so adding a policy to a run leaves the other intervals as they were.
+RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& baseline,
+                     const stats::BootstrapOptions& statistics = {});
 std::string SummaryJson(const RunSummary& summary);
 std::string SummaryTable(const RunSummary& summary);
 

@@ -13,6 +13,7 @@
 
 #include "symx/envs/widowx_reach.h"
 #include "symx/runtime/policy.h"
+#include "symx/runtime/statistics.h"
 #include "symx/runtime/yaml_reader.h"
 
 namespace symx {
@@ -57,6 +58,7 @@ struct RunConfig {
   std::string output;      // results folder (absolute)
   int threads = 2;
   bool figures = true;     // draw PNG figures after the run (needs python3-matplotlib)
+  stats::BootstrapOptions statistics;  // the summary's intervals; not in any job fingerprint
 };
 
 // What the config is read for: `symx run` needs models, policies and an
@@ -68,6 +70,7 @@ enum class ConfigUse { kRun, kPluginsOnly };
 constexpr int kMaxThreads = 256;        // `threads:` and -j
 constexpr int kMaxEpisodes = 1000000;   // env.episodes, per job
 constexpr int kMaxBatch = 100000;       // episodes stepped at once (env.batch, or all if 0)
+constexpr int kMaxResamples = 100000;   // statistics.resamples (each profile keeps 101 per resample)
 constexpr std::size_t kTempSuffixRoom = 40;  // of NAME_MAX, kept for ".tmp.<pid>.<thread>.<n>"
 
 // Reads and checks a run config. Throws ConfigError.
