@@ -6,6 +6,14 @@ fig2_success.png: histogram of the models' success rates, one panel per policy
 fig3_reward.png:  distribution of the models' mean episode reward per policy
                   (the paper's Fig. 3); model sets other than the first are
                   drawn in another colour (e.g. "Trained Random").
+fig4_profile.png: performance profile: the share of models whose success
+                  rate is above each threshold, with 95 % bootstrap bands
+                  (computed by symx, summary.json's success_profile).
+fig5_intervals.png: interval estimates: IQM and mean of the models' success
+                  rate per policy, with their bootstrap confidence intervals.
+
+The statistics are read from summary.json, which symx computes in C++; the
+script only draws (docs/statistics.md).
 
 Each PNG is written to a temporary file and renamed over its name, so a
 reader never sees a half-written figure. Any failure is one line on stderr
@@ -133,8 +141,69 @@ def draw(folder, quiet):
     fig.tight_layout()
     save_atomically(fig, os.path.join(folder, "fig3_reward.png"))
     plt.close(fig)
+    drawn = ["fig2_success.png", "fig3_reward.png"]
+    # summaries written before the statistics existed have no profile or intervals
+    if all("success_profile" in g and "success_percent_statistics" in g for g in groups):
+        draw_profile(plt, folder, summary, groups, label)
+        draw_intervals(plt, folder, summary, groups, label)
+        drawn += ["fig4_profile.png", "fig5_intervals.png"]
     if not quiet:
-        print(f"wrote {folder}/fig2_success.png and {folder}/fig3_reward.png")
+        print(f"wrote {', '.join(os.path.join(folder, d) for d in drawn)}")
+
+
+def interval_note(summary):
+    st = summary.get("statistics", {})
+    return (f'{100 * st.get("confidence", 0.95):g} % percentile bootstrap over models, '
+            f'{st.get("resamples", "?")} resamples, seed {st.get("seed", "?")}')
+
+
+def none_as_nan(values):
+    return [float("nan") if v is None else v for v in values]
+
+
+def draw_profile(plt, folder, summary, groups, label):
+    """Fig. 4: fraction of models with success above each threshold, CI bands."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    cycle = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for i, g in enumerate(groups):
+        p = g["success_profile"]
+        colour = cycle[i % len(cycle)]
+        ax.plot(p["threshold_percent"], none_as_nan(p["fraction_above"]), color=colour,
+                label=label(g).replace("\n", " "), linewidth=1.5, drawstyle="steps-post")
+        ax.fill_between(p["threshold_percent"], none_as_nan(p["ci_low"]), none_as_nan(p["ci_high"]),
+                        color=colour, alpha=0.2, linewidth=0, step="post")
+    ax.set_xlabel("success rate threshold τ (%)")
+    ax.set_ylabel("fraction of models with success > τ")
+    ax.set_xlim(0, 100)
+    ax.set_ylim(0, 1.02)
+    ax.legend(fontsize=8)
+    ax.set_title(f"Performance profile ({interval_note(summary)})", fontsize=9)
+    fig.tight_layout()
+    save_atomically(fig, os.path.join(folder, "fig4_profile.png"))
+    plt.close(fig)
+
+
+def draw_intervals(plt, folder, summary, groups, label):
+    """Fig. 5: IQM and mean success per policy with their intervals (rliable's plot)."""
+    n = len(groups)
+    fig, axes = plt.subplots(1, 2, figsize=(9.0, 0.5 * n + 1.6), sharey=True, squeeze=False)
+    ys = list(range(n))[::-1]
+    for ax, (key, name) in zip(axes[0], [("iqm", "IQM"), ("mean", "mean")]):
+        for y, g in zip(ys, groups):
+            st = g["success_percent_statistics"]
+            lo, hi = none_as_nan(st[key + "_ci"])
+            value = float("nan") if st[key] is None else st[key]
+            ax.plot([lo, hi], [y, y], color="tab:blue", linewidth=6, alpha=0.4, solid_capstyle="butt")
+            ax.plot([value], [y], marker="|", color="black", markersize=12)
+        ax.set_xlabel(f"{name} success rate (%)")
+        ax.set_xlim(0, 100)
+        ax.grid(axis="x", alpha=0.3)
+    axes[0][0].set_yticks(ys)
+    axes[0][0].set_yticklabels([label(g).replace("\n", " ") for g in groups], fontsize=8)
+    fig.suptitle(f"Interval estimates ({interval_note(summary)})", fontsize=9)
+    fig.tight_layout()
+    save_atomically(fig, os.path.join(folder, "fig5_intervals.png"))
+    plt.close(fig)
 
 
 if __name__ == "__main__":

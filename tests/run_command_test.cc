@@ -119,7 +119,8 @@ TEST_F(RunCommandTest, DrawsTheFiguresWithMatplotlib) {
   const Result r = Symx("run " + dir_ + "/run.yaml");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("figures: fig2_success.png, fig3_reward.png"));
-  for (const char* png : {"/results/fig2_success.png", "/results/fig3_reward.png"}) {
+  for (const char* png : {"/results/fig2_success.png", "/results/fig3_reward.png", "/results/fig4_profile.png",
+                          "/results/fig5_intervals.png"}) {
     const std::string head = ReadFile(dir_ + png).substr(0, 8);
     EXPECT_EQ(head, "\x89PNG\r\n\x1a\n") << png;
   }

@@ -19,6 +19,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class RunConfigTest : public ::testing::Test {
  protected:
@@ -171,6 +172,25 @@ TEST_F(RunConfigTest, ThreadsAreBoundedLikeTheOption) {
               HasSubstr("run.yaml:5: threads: expected 1 to 256 worker threads, got 100000"));
   EXPECT_THAT(Error(With("{}", "output: o\nthreads: 0\n")), HasSubstr("threads: expected 1 to 256 worker threads, got 0"));
   EXPECT_EQ(LoadRunConfig(Write(With("{}", "output: o\nthreads: 256\n"))).threads, 256);
+}
+
+TEST_F(RunConfigTest, StatisticsSettingsAreOptionalCheckedAndResolved) {
+  const RunConfig defaults = LoadRunConfig(Write(With("{}")));
+  EXPECT_EQ(defaults.statistics.resamples, 2000);
+  EXPECT_EQ(defaults.statistics.seed, 0u);
+  EXPECT_EQ(defaults.statistics.confidence, 0.95);
+  const RunConfig c =
+      LoadRunConfig(Write(With("{}", "output: o\nstatistics: {resamples: 500, seed: 3, confidence: 0.9}\n")));
+  EXPECT_EQ(c.statistics.resamples, 500);
+  EXPECT_EQ(c.statistics.seed, 3u);
+  EXPECT_EQ(c.statistics.confidence, 0.9);
+  EXPECT_THAT(ResolvedConfigYaml(c), HasSubstr("statistics:\n  resamples: 500\n  seed: 3\n  confidence: 0.9"));
+  EXPECT_THAT(ResolvedConfigYaml(c), Not(HasSubstr("0.9000"))) << "written as given, not to 17 digits";
+  EXPECT_THAT(Error(With("{}", "output: o\nstatistics: {resamples: 0}\n")),
+              HasSubstr("run.yaml:5: statistics.resamples: expected 1 to 100000 bootstrap resamples, got 0"));
+  EXPECT_THAT(Error(With("{}", "output: o\nstatistics: {confidence: 95}\n")),
+              HasSubstr("statistics.confidence: expected a confidence level between 0 and 1 (e.g. 0.95)"));
+  EXPECT_THAT(Error(With("{}", "output: o\nstatistics: {reps: 10}\n")), HasSubstr("statistics"));
 }
 
 TEST_F(RunConfigTest, WorkIsBoundedAndTheMessageNamesKeyAndMemory) {

@@ -25,7 +25,9 @@ std::string PlotScriptPath() {
   return fs::is_regular_file(script) ? script.lexically_normal().string() : "";
 }
 
-std::vector<std::string> FigureFiles() { return {"fig2_success.png", "fig3_reward.png"}; }
+std::vector<std::string> FigureFiles() {
+  return {"fig2_success.png", "fig3_reward.png", "fig4_profile.png", "fig5_intervals.png"};
+}
 
 namespace {
 
@@ -96,7 +98,7 @@ bool DrawFigures(const std::string& results_dir, std::string* message) {
     }
     return false;
   }
-  *message = "fig2_success.png, fig3_reward.png in " + results_dir;
+  *message = "fig2_success.png, fig3_reward.png, fig4_profile.png, fig5_intervals.png in " + results_dir;
   return true;
 }
 

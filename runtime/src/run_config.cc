@@ -373,7 +373,7 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   out << YAML::Key << "figures" << YAML::Value << c.figures;
   out << YAML::Key << "statistics" << YAML::Value << YAML::BeginMap << YAML::Key << "resamples" << YAML::Value
       << c.statistics.resamples << YAML::Key << "seed" << YAML::Value << c.statistics.seed << YAML::Key
-      << "confidence" << YAML::Value << c.statistics.confidence << YAML::EndMap;
+      << "confidence" << YAML::Value << YAML::DoublePrecision(15) << c.statistics.confidence << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
 }
