@@ -78,6 +78,30 @@ TEST(Bootstrap, TwoRunsGiveTheWholeRangeAndTheSeedIsRecorded) {
   EXPECT_GE(a.iqm_ci.hi, a.iqm);
 }
 
+// The share of a resample above a threshold is K / n with K ~ Binomial(n, share):
+// with 4 of 10 above, P(K <= 0) = 0.6 %, P(K <= 1) = 4.6 %, P(K <= 6) = 94.5 %,
+// P(K <= 7) = 98.8 %, so the 95 % band is [1/10, 7/10] (binomial enumeration below).
+TEST(Bootstrap, ProfileBandsFollowTheBinomial) {
+  const std::vector<double> x = {10, 20, 30, 40, 45, 55, 60, 70, 80, 20};
+  double cdf[11], c = 0;
+  for (int k = 0; k <= 10; ++k) {
+    c += std::tgamma(11.0) / std::tgamma(k + 1.0) / std::tgamma(11.0 - k) * std::pow(0.4, k) * std::pow(0.6, 10 - k);
+    cdf[k] = c;
+  }
+  int lo = 0, hi = 0;
+  while (cdf[lo] < 0.025) ++lo;
+  while (cdf[hi] < 0.975) ++hi;
+  ASSERT_EQ(lo, 1);
+  ASSERT_EQ(hi, 7);
+  BootstrapOptions options;
+  options.resamples = 20000;
+  const Profile p = PerformanceProfile(x, {50, 100}, options, 11);
+  EXPECT_DOUBLE_EQ(p.fraction[0], 0.4);
+  EXPECT_DOUBLE_EQ(p.lo[0], lo / 10.0);
+  EXPECT_DOUBLE_EQ(p.hi[0], hi / 10.0);
+  EXPECT_DOUBLE_EQ(p.hi[1], 0.0) << "nothing is above 100";
+}
+
 TEST(Bootstrap, ProfileAndImprovementIntervals) {
   const std::vector<double> runs = {0.2, 0.9, 1.0, 1.3};
   const Profile p = PerformanceProfile(runs, {0.5, 1.0}, BootstrapOptions{}, 7);

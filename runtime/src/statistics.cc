@@ -229,19 +229,40 @@ Profile PerformanceProfile(const std::vector<double>& x, const std::vector<doubl
     p.hi.assign(thresholds.size(), kNaN);
     return p;
   }
+  // each resample's fraction is k / n: keep a histogram of k per threshold and
+  // read the percentiles off it (no sort of the resamples)
+  const std::size_t n = x.size();
+  std::vector<std::vector<int>> histogram(thresholds.size(), std::vector<int>(n + 1, 0));
   Draw draw(stream);
-  std::vector<std::vector<double>> per_threshold(thresholds.size());
-  for (auto& values : per_threshold) values.reserve(options.resamples);
-  std::vector<double> sample, f;
+  std::vector<double> sample;
   for (int b = 0; b < options.resamples; ++b) {
     draw.SortedResample(sorted, &sample);
-    fractions(sample, &f);
-    for (std::size_t t = 0; t < f.size(); ++t) per_threshold[t].push_back(f[t]);
+    std::size_t at_most = 0;
+    for (std::size_t t = 0; t < thresholds.size(); ++t) {
+      if (t > 0 && thresholds[t] < thresholds[t - 1]) at_most = 0;
+      while (at_most < n && sample[at_most] <= thresholds[t]) ++at_most;
+      ++histogram[t][n - at_most];
+    }
   }
-  for (auto& values : per_threshold) {
-    const Interval ci = PercentileInterval(std::move(values), options.confidence);
-    p.lo.push_back(ci.lo);
-    p.hi.push_back(ci.hi);
+  // the value of rank r (0-based) among the sorted resamples
+  auto ranked = [&](const std::vector<int>& h, std::size_t r) {
+    std::size_t seen = 0;
+    for (std::size_t k = 0; k <= n; ++k) {
+      seen += static_cast<std::size_t>(h[k]);
+      if (seen > r) return static_cast<double>(k) / static_cast<double>(n);
+    }
+    return 1.0;
+  };
+  auto percentile = [&](const std::vector<int>& h, double q) {
+    const double pos = (options.resamples - 1) * q / 100.0;
+    const std::size_t lo = static_cast<std::size_t>(std::floor(pos));
+    const double a = ranked(h, lo), b = ranked(h, std::min<std::size_t>(lo + 1, options.resamples - 1));
+    return a + (pos - lo) * (b - a);
+  };
+  const double tail = 50.0 * (1.0 - options.confidence);
+  for (const auto& h : histogram) {
+    p.lo.push_back(percentile(h, tail));
+    p.hi.push_back(percentile(h, 100.0 - tail));
   }
   return p;
 }
