@@ -27,3 +27,8 @@ target_link_libraries(plugin_probe_bench PRIVATE symx_plugins_host benchmark::be
 target_compile_definitions(plugin_probe_bench PRIVATE SYMX_PLUGIN_BUILD_DIR="${SYMX_PLUGIN_OUTPUT_DIRECTORY}")
 target_compile_options(plugin_probe_bench PRIVATE ${SYMX_WARNINGS})
 add_dependencies(plugin_probe_bench symx_plugin_reflection symx_plugin_probe)
+
+# the end-of-run statistics (bootstrap intervals, tests, profile) at Experiment 1's size
+add_executable(statistics_bench statistics_bench.cc)
+target_link_libraries(statistics_bench PRIVATE symx_common benchmark::benchmark)
+target_compile_options(statistics_bench PRIVATE ${SYMX_WARNINGS})

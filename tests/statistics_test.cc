@@ -7,7 +7,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 
@@ -236,31 +235,6 @@ TEST(Differences, FloatNoiseIsRoundedAway) {
   EXPECT_EQ(d[1], 0.0);
   EXPECT_EQ(d[2], 0.0);
   EXPECT_EQ(Differences({1.0 / 3}, {0})[0], 0.333333333333);
-}
-
-TEST(Speed, TwoThousandResamplesOfAHundredModelsForTenPolicies) {
-  std::vector<double> x, y;
-  for (int i = 0; i < 100; ++i) {
-    x.push_back((i * 37) % 101);
-    y.push_back((i * 53) % 97);
-  }
-  const auto start = std::chrono::steady_clock::now();
-  BootstrapOptions options;
-  std::vector<double> thresholds;
-  for (int t = 0; t <= 100; ++t) thresholds.push_back(t);
-  for (int policy = 0; policy < 10; ++policy) {
-    for (int metric = 0; metric < 2; ++metric) {
-      EstimateWithIntervals(x, options, StreamSeed(0, std::to_string(policy * 2 + metric)));
-      EstimateWithIntervals(Differences(x, y), options, 1);
-      ProbabilityOfImprovementWithInterval(x, y, options, 2);
-      Wilcoxon(Differences(x, y));
-    }
-    PerformanceProfile(x, thresholds, options, 3);
-  }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  // the budget is well under a second on an idle core; 2 s leaves room for a shared machine
-  EXPECT_LT(seconds, 2.0) << "statistics for 10 policies took " << seconds << " s";
-  std::printf("statistics for 10 policies x 2 metrics, 100 models, 2000 resamples: %.3f s\n", seconds);
 }
 
 }  // namespace
