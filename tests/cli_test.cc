@@ -39,10 +39,10 @@ void ExpectUsage(const std::string& args, const std::string& line) {
 }
 
 TEST(Cli, UnknownSubcommandNamesItAndTheKnownOnes) {
-  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train) (see symx --help)");
-  ExpectUsage("", "symx: a subcommand is required (have: run, verify, plugins, train) (see symx --help)");
+  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render) (see symx --help)");
+  ExpectUsage("", "symx: a subcommand is required (have: run, verify, plugins, train, render) (see symx --help)");
   ExpectUsage("help frobnicate",
-              "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train) (see symx --help)");
+              "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render) (see symx --help)");
 }
 
 TEST(Cli, HelpPrintsHelp) {
