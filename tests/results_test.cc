@@ -180,5 +180,31 @@ TEST(TempFiles, StaleOnesOfDeadWritersAreRemovedLiveOnesKept) {
   EXPECT_TRUE(std::filesystem::exists(other));
 }
 
+// A full disk while writing the results set used to leave the new config
+// beside the previous run's episodes: nothing is replaced until all are written.
+TEST(FileSets, AFileThatCannotBeWrittenLeavesThePreviousSetWholeAndNoTemporaries) {
+  const std::string dir = testing::MakeTempDir();
+  testing::WriteText(dir + "/config.resolved.yaml", "old config");
+  testing::WriteText(dir + "/episodes.csv", "old episodes");
+  {
+    FileSet set;
+    set.Add(dir + "/config.resolved.yaml", "new config");
+    EXPECT_THROW(set.Add(dir + "/no such folder/episodes.csv", "new episodes"), std::runtime_error);
+  }
+  EXPECT_EQ(ReadFile(dir + "/config.resolved.yaml"), "old config");
+  EXPECT_EQ(ReadFile(dir + "/episodes.csv"), "old episodes");
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 2);  // no temporary left
+
+  FileSet set;
+  set.Add(dir + "/config.resolved.yaml", "new config");
+  set.Add(dir + "/episodes.csv", "new episodes");
+  EXPECT_EQ(ReadFile(dir + "/config.resolved.yaml"), "old config");  // not before Commit
+  set.Commit();
+  EXPECT_EQ(ReadFile(dir + "/config.resolved.yaml"), "new config");
+  EXPECT_EQ(ReadFile(dir + "/episodes.csv"), "new episodes");
+}
+
 }  // namespace
 }  // namespace symx

@@ -18,7 +18,11 @@
 
 namespace symx {
 
-void WriteFileAtomically(const std::string& path, const std::string& content) {
+namespace {
+
+// Writes `content` to a new temporary file beside `path` and flushes it;
+// returns the temporary's name. Throws naming `path`; leaves no temporary then.
+std::string WriteTemporary(const std::string& path, const std::string& content) {
   // unique per process, thread and call: two writers never share a temp file
   static std::atomic<uint64_t> counter{0};
   const std::string temp = path + ".tmp." + std::to_string(::getpid()) + "." +
@@ -41,11 +45,46 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   const bool synced = ::fsync(fd) == 0;
   const int sync_errno = errno;
   const bool closed = ::close(fd) == 0;  // always closed, even if fsync failed
-  if (!synced || !closed || ::rename(temp.c_str(), path.c_str()) != 0) {
+  if (!synced || !closed) {
     const std::string reason = std::strerror(!synced ? sync_errno : errno);
     ::unlink(temp.c_str());
     throw std::runtime_error(path + ": cannot write: " + reason);
   }
+  return temp;
+}
+
+void RenameInto(const std::string& temp, const std::string& path) {
+  if (::rename(temp.c_str(), path.c_str()) != 0) {
+    const std::string reason = std::strerror(errno);
+    ::unlink(temp.c_str());
+    throw std::runtime_error(path + ": cannot write: " + reason);
+  }
+}
+
+}  // namespace
+
+void WriteFileAtomically(const std::string& path, const std::string& content) {
+  RenameInto(WriteTemporary(path, content), path);
+}
+
+void FileSet::Add(const std::string& path, const std::string& content) {
+  staged_.emplace_back(path, WriteTemporary(path, content));
+}
+
+void FileSet::Commit() {
+  for (std::size_t i = 0; i < staged_.size(); ++i) {
+    try {
+      RenameInto(staged_[i].second, staged_[i].first);
+    } catch (...) {
+      staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(i + 1));
+      throw;
+    }
+  }
+  staged_.clear();
+}
+
+FileSet::~FileSet() {
+  for (const auto& file : staged_) ::unlink(file.second.c_str());
 }
 
 int RemoveStaleTempFiles(const std::string& dir) {

@@ -32,6 +32,7 @@ std::string CommandLine() {
 OutputLock::OutputLock(const std::string& folder) {
   std::error_code ec;
   std::filesystem::create_directories(folder, ec);
+  if (ec) throw std::runtime_error(folder + ": cannot create the results folder: " + ec.message());
   const std::string path = (std::filesystem::path(folder) / ".lock").string();
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
   if (fd_ < 0) throw std::runtime_error(path + ": cannot open the lock file: " + std::strerror(errno));

@@ -151,6 +151,8 @@ void RemoveIfFile(const fs::path& path) {
 }  // namespace
 
 int RunCommand(const std::string& config_path, const RunOptions& options) {
+  // from the start: a signal while models load stops the run before any job (exit 130)
+  const StopOnSignals signals;
   try {
     RunConfig config = LoadRunConfig(config_path);
     if (!options.output.empty()) {
@@ -249,7 +251,6 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     std::fflush(stdout);
 
     // run the rest across the worker threads
-    const StopOnSignals signals;
     std::atomic<std::size_t> next{0};
     std::atomic<int64_t> steps{0};
     std::atomic<int> finished{resumed};
@@ -308,17 +309,20 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
       return kExitInterrupted;
     }
 
-    // The folder's top level describes one run: the previous run's summary and
-    // figures go first, then config, episodes and (last) summary are written;
-    // a run that fails or is interrupted before this point leaves the previous set whole.
+    // The folder's top level describes one run: config, episodes and summary
+    // are first written to temporaries (a full disk here leaves the previous
+    // set whole), then the previous summary and figures go and the new set is
+    // renamed in, summary last.
     std::vector<JobResult> results;
     for (auto& job : jobs) results.push_back(std::move(job.result));
     const RunSummary summary = Summarize(results, config.baseline);
+    FileSet set;
+    set.Add((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
+    set.Add((out / "episodes.csv").string(), EpisodesCsv(results));
+    set.Add((out / "summary.json").string(), SummaryJson(summary));
     RemoveIfFile(out / "summary.json");
     for (const std::string& figure : FigureFiles()) RemoveIfFile(out / figure);
-    WriteFileAtomically((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
-    WriteFileAtomically((out / "episodes.csv").string(), EpisodesCsv(results));
-    WriteFileAtomically((out / "summary.json").string(), SummaryJson(summary));
+    set.Commit();
     std::printf("%s", SummaryTable(summary).c_str());
     std::printf("symx run: %.2f s, %.0f control steps/s; results in %s\n", seconds,
                 seconds > 0 ? steps.load() / seconds : 0.0, config.output.c_str());
