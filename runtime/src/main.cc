@@ -51,6 +51,43 @@ CLI::Validator IntegerIn(long long low, long long high) {
       "INT in [" + std::to_string(low) + " - " + std::to_string(high) + "]");
 }
 
+// A number option in [low, high]: CLI11's Range lets NaN through (every
+// comparison with it is false) and says "Value abc not in range".
+CLI::Validator NumberIn(double low, double high, const std::string& shown) {
+  const std::string expected = "expects a number " + shown + ", got '";
+  return CLI::Validator(
+      [=](std::string& text) -> std::string {
+        double value = 0;
+        std::size_t used = 0;
+        try {
+          value = std::stod(text, &used);
+        } catch (const std::exception&) {
+          used = 0;
+        }
+        if (used == 0 || used != text.size() || !(value >= low && value <= high)) return expected + text + "'";
+        return "";
+      },
+      "NUMBER in " + shown);
+}
+
+// A seed: decimal digits only. CLI11 reads "-1" as 2^64 - 1 and a number past
+// 2^64 - 1 as 2^64 - 1, silently another seed.
+CLI::Validator Seed() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        bool ok = !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos;
+        if (ok) {
+          try {
+            (void)std::stoull(text);
+          } catch (const std::exception&) {
+            ok = false;
+          }
+        }
+        return ok ? "" : "expects an integer 0..18446744073709551615, got '" + text + "'";
+      },
+      "UINT64");
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -84,14 +121,14 @@ int main(int argc, char** argv) {
   verify->add_option("--clip-states", verify_options.clip_states, "states sampled near the joint clip")
       ->check(IntegerIn(0, 100000000));
   verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
-      ->check(CLI::Range(1e-12, 1e6));
-  verify->add_option("--seed", verify_options.seed, "seed of the sampled states");
+      ->check(NumberIn(1e-12, 1e6, "1e-12..1e6"));
+  verify->add_option("--seed", verify_options.seed, "seed of the sampled states")->check(Seed());
   verify->add_flag("--json", verify_options.json, "report as one JSON object on stdout (docs/verify.md)");
   verify->add_flag("--require-in-distribution", verify_options.judge_distribution,
                    "views outside the task's distribution fail (default: reported as a warning)");
   verify->add_option("--model", verify_options.model, "also check the states this model's base policy visits (.pt)");
   verify->add_option("--model-episodes", verify_options.model_episodes, "episodes rolled out with --model")
-      ->check(CLI::Range(1, 1000));
+      ->check(IntegerIn(1, 1000));
   verify->add_flag("--isolate", verify_options.isolate, "run every plugin in a child process: a crash there is an error naming it (docs/isolation.md)");
 
   std::string train_config;
@@ -154,6 +191,15 @@ int main(int argc, char** argv) {
     }
     if (run->count("--output") > 0 && run_options.output.empty()) {
       return UsageError("--output: expected a results folder, got ''", "run");
+    }
+  }
+  if (*verify) {
+    // an empty value would silently mean "not given"
+    if (verify->count("--plugin") > 0 && verify_only.empty()) {
+      return UsageError("--plugin: expected a plugin or composition name, got ''", "verify");
+    }
+    if (verify->count("--model") > 0 && verify_options.model.empty()) {
+      return UsageError("--model: expected a model file, got ''", "verify");
     }
   }
   run_options.progress = !no_progress;
