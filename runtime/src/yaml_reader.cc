@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -57,7 +58,27 @@ T YamlValue::As() const {
          (node_.IsMap() ? "a map" : node_.IsSequence() ? "a list" : "nothing"));
   }
   if constexpr (std::is_same_v<T, std::string>) {
+    // a NUL ("\0") would cut every file name and message made from the string
+    if (node_.Scalar().find('\0') != std::string::npos) Fail("expected a string without NUL characters");
     return node_.Scalar();
+  } else if constexpr (std::is_integral_v<T> && !std::is_same_v<T, bool>) {
+    // decimal only: yaml-cpp reads "010" as octal 8 and "0x10" as 16 (YAML 1.2
+    // and most readers give 10 for "010"), silently another number
+    const std::string& text = node_.Scalar();
+    const std::size_t digits = !text.empty() && (text[0] == '+' || text[0] == '-') ? 1 : 0;
+    T out{};
+    const char* begin = text.data() + (digits == 1 && text[0] == '+' ? 1 : 0);
+    const char* end = text.data() + text.size();
+    const auto [ptr, error] = std::from_chars(begin, end, out);
+    if (error != std::errc() || ptr != end || text.size() == digits ||
+        text.find_first_not_of("0123456789", digits) != std::string::npos) {
+      Fail(std::string("expected ") + TypeName<T>() + ", got '" + text + "'");
+    }
+    if (text.size() > digits + 1 && text[digits] == '0') {
+      Fail(std::string("expected ") + TypeName<T>() + " without a leading 0, got '" + text +
+           "' (some YAML readers take it as octal)");
+    }
+    return out;
   } else {
     T out{};
     if (!YAML::convert<T>::decode(node_, out)) {
