@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/paths.h"
 
 namespace symx {
@@ -31,6 +32,12 @@ std::string Bytes(double bytes) {
   }
   char buf[32];
   std::snprintf(buf, sizeof(buf), u ? "%.1f %s" : "%.0f %s", bytes, units[u]);
+  return buf;
+}
+
+std::string Exact(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
 }
 
@@ -75,6 +82,11 @@ EnvConfig ReadEnv(const YamlValue& value) {
   if (auto range = m.Find("base_range")) {
     const std::vector<double> r = range->AsList<double>();
     if (r.size() != 2 || !(r[0] <= r[1])) range->Fail("expected [low, high] with low <= high");
+    // q1 starts inside the joint limit (a huge range overflows into NaN states)
+    if (r[0] < -kJointLimit || r[1] > kJointLimit) {
+      range->Fail("expected a q1 range within the joint limit [-3.2, 3.2] rad, got [" + Exact(r[0]) + ", " +
+                  Exact(r[1]) + "]");
+    }
     env.options.base_low = r[0];
     env.options.base_high = r[1];
   }
@@ -191,6 +203,7 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
         if (!known) s.Fail("unknown model set '" + set + "'");
         p.model_sets.push_back(set);
       }
+      if (p.model_sets.empty()) models->Fail("expected at least one model set (a policy with none runs nowhere)");
     } else {
       for (const auto& ms : sets) p.model_sets.push_back(ms.name);
     }
