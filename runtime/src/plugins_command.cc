@@ -9,6 +9,7 @@
 #include "symx/runtime/plugin_loader.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
+#include "symx/runtime/text_util.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -92,7 +93,7 @@ int PluginsCommand(const std::string& config_path) {
     }
     return 0;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "symx plugins: %s\n", e.what());
+    std::fprintf(stderr, "symx plugins: %s\n", OneLine(e.what()).c_str());
     return 1;
   }
 }

@@ -18,8 +18,16 @@ std::string JoinNames(const std::vector<std::string>& names, const char* separat
 std::string OneLine(const std::string& text) {
   std::string out;
   for (char ch : text) {
-    if (ch == '\n' || ch == '\r' || ch == '\t') ch = ' ';
+    if (ch == '\n' || ch == '\r' || ch == '\t' || ch == '\v' || ch == '\f') ch = ' ';
+    const unsigned char c = static_cast<unsigned char>(ch);
     if (ch == ' ' && (out.empty() || out.back() == ' ')) continue;
+    if (c < 0x20 || c == 0x7f) {
+      // other control characters (NUL, terminal escapes) are shown, not sent to the terminal
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
+      out += buf;
+      continue;
+    }
     out += ch;
   }
   while (!out.empty() && out.back() == ' ') out.pop_back();

@@ -117,7 +117,7 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     return status;
   } catch (const std::exception& e) {
     std::fflush(stdout);
-    std::fprintf(stderr, "symx verify: %s\n", e.what());
+    std::fprintf(stderr, "symx verify: %s\n", OneLine(e.what()).c_str());
     return 1;
   }
 }
