@@ -3,14 +3,17 @@
 #include "symx/models/train_command.h"
 
 #include <fmt/format.h>
+#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
 #include <condition_variable>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <iostream>
 #include <limits>
@@ -90,6 +93,11 @@ TrainConfig ParseConfig(const std::string& path) {
     const std::vector<double> r = range->AsList<double>();
     if (r.size() != 2 || !(r[0] < r[1])) {
       range->Fail("expected [low, high] with low < high (radians)");
+    }
+    // q1 starts inside the joint limit (a huge range overflows into NaN states)
+    if (r[0] < -kJointLimit || r[1] > kJointLimit) {
+      range->Fail(fmt::format("expected a q1 range within the joint limit [-3.2, 3.2] rad, got [{}, {}]",
+                              r[0], r[1]));
     }
     c.base_low = r[0];
     c.base_high = r[1];
@@ -233,6 +241,32 @@ std::string TrainingLogCsv(const std::vector<EpisodeRecord>& eps, int steps_per_
   return csv;
 }
 
+constexpr int kExitInterrupted = 130;  // as symx run
+
+std::atomic<bool> g_stop{false};
+
+void OnSignal(int) { g_stop.store(true); }
+
+// SIGINT/SIGTERM stop training at the next update (finished models are kept);
+// the old handlers come back on every path
+class StopOnSignals {
+ public:
+  StopOnSignals() {
+    g_stop.store(false);
+    struct sigaction action {};
+    action.sa_handler = OnSignal;
+    sigaction(SIGINT, &action, &old_int_);
+    sigaction(SIGTERM, &action, &old_term_);
+  }
+  ~StopOnSignals() {
+    sigaction(SIGINT, &old_int_, nullptr);
+    sigaction(SIGTERM, &old_term_, nullptr);
+  }
+
+ private:
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 struct Chunk {
   std::vector<uint64_t> seeds;
 };
@@ -267,6 +301,7 @@ std::string ConfigForSidecar(const TrainConfig& c) {
 }  // namespace
 
 int RunTrainCommand(const std::string& config_path, bool show_progress) {
+  const StopOnSignals signals;
   TrainConfig c;
   try {
     c = ParseConfig(config_path);
@@ -282,6 +317,13 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
               << "': " << ec.message() << "\n";
     return 1;
   }
+  // before hours of training, not after them
+  if (::access(c.output.c_str(), W_OK) != 0) {
+    std::cerr << "symx train: " << c.file << ": output: cannot write to folder '" << c.output
+              << "': " << std::strerror(errno) << "\n";
+    return 1;
+  }
+  RemoveStaleTempFiles(c.output);  // left by a killed run
 
   const int64_t per_update = static_cast<int64_t>(c.hp.n_envs) * c.hp.n_steps;
   const int64_t updates = (c.steps + per_update - 1) / per_update;
@@ -340,7 +382,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
         Chunk chunk;
         {
           std::lock_guard<std::mutex> lock(mutex);
-          if (next_chunk >= chunks.size() || failed) return;
+          if (next_chunk >= chunks.size() || failed || g_stop.load()) return;
           chunk = chunks[next_chunk++];
         }
         const auto start = std::chrono::steady_clock::now();
@@ -348,6 +390,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
         const int64_t m = ens.num_models();
         int64_t reported = 0;
         ens.Train(updates, [&](int64_t done) {
+          if (g_stop.load()) throw Stop();
           if (done - reported >= 50 || done == updates) {
             model_updates_done += (done - reported) * m;
             reported = done;
@@ -458,6 +501,11 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   if (failed) {
     std::cerr << "symx train: " << c.file << ": training failed: " << first_error << "\n";
     return 1;
+  }
+  if (g_stop.load()) {
+    std::cerr << "symx train: interrupted; " << summary.size() << " of " << todo.size()
+              << " models finished and kept in " << c.output << "; resume with: symx train " << c.file << "\n";
+    return kExitInterrupted;
   }
   std::sort(summary.begin(), summary.end());
   for (const auto& line : summary) std::cout << line << "\n";
