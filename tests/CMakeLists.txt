@@ -111,3 +111,9 @@ add_dependencies(isolated_plugin_test symx_plugin_crashing symx_plugin_reflectio
   symx_plugin_server)
 add_dependencies(verify_command_test symx_plugin_crashing)
 add_dependencies(run_command_test symx_plugin_crashing)
+
+# the fault corpus (docs/fault_corpus.md) against the built binary; mounts a
+# small tmpfs and a read-only bind mount where permitted (root), else skips those
+add_test(NAME fault_corpus
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_corpus_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(fault_corpus PROPERTIES TIMEOUT 600)
