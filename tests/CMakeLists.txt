@@ -119,3 +119,8 @@ symx_add_test(render_test SOURCES render_test.cc LIBS symx_render symx_test_mode
 target_include_directories(render_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(render_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(render_test symx_plugin_reflection symx)
+# the fault corpus (docs/fault_corpus.md) against the built binary; mounts a
+# small tmpfs and a read-only bind mount where permitted (root), else skips those
+add_test(NAME fault_corpus
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_corpus_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(fault_corpus PROPERTIES TIMEOUT 1500)
