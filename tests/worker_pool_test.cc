@@ -49,6 +49,11 @@ void StartMoreThreadsThanMemoryAllows() {
 }
 
 TEST(WorkerPoolDeathTest, AThreadThatCannotBeCreatedIsAnErrorAfterJoiningTheOthers) {
+#if defined(__SANITIZE_ADDRESS__)
+  // ASan reserves terabytes of shadow address space, so RLIMIT_AS cannot leave room for a
+  // few threads only; the Release suite runs this test.
+  GTEST_SKIP() << "not under AddressSanitizer (RLIMIT_AS)";
+#endif
   ::testing::GTEST_FLAG(death_test_style) = "threadsafe";
   EXPECT_EXIT(StartMoreThreadsThanMemoryAllows(), ::testing::ExitedWithCode(0),
               "cannot start 100000 worker threads: only [0-9]+ could be created \\(.*\\); still running: 0");
