@@ -242,6 +242,10 @@ TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
        "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\n"
        "hyperparameters: {learning_rat: 0.1}\n",
        "learning_rat"},
+      {"ensemble too big to evaluate",
+       "task: widowx_reach\nstart: fixed\nseeds: {first: 0, count: 10000}\nsteps: 1\nensemble: 10000\n"
+       "eval_episodes: 100000\noutput: out\n",
+       "ensemble: an ensemble of 10000 models would step 1000000000 environments at once in its evaluation"},
       {"bad seeds", "task: widowx_reach\nstart: fixed\nseeds: {first: 0, count: 0}\nsteps: 40\noutput: out\n",
        "count"},
       {"syntax error", "task: widowx_reach\nstart: [fixed\n", "train.yaml"},

@@ -1,6 +1,7 @@
 // The plugin host's checks, each against a real (often deliberately broken)
 // shared library built by this project.
 #include "symx/runtime/plugin_loader.h"
+#include "symx/runtime/plugin_checks.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -284,6 +285,27 @@ TEST(PluginLoader, LibraryOutlivesItsInstances) {
   t->TransformObs(in.data(), out.data(), 1);
   EXPECT_EQ(out[0], -1.0f);
   EXPECT_EQ(out[1], 1.0f);
+}
+
+TEST(PluginLoader, ASymlinkLoopIsAPluginErrorSayingSo) {
+  const std::string dir = testing::MakeTempDir();
+  fs::create_symlink(dir + "/libsymx_b.so", dir + "/libsymx_a.so");
+  fs::create_symlink(dir + "/libsymx_a.so", dir + "/libsymx_b.so");
+  try {
+    PluginLibrary::Open("a", {dir});
+    FAIL() << "a symlink loop loaded";
+  } catch (const PluginError& e) {
+    EXPECT_THAT(e.what(), ::testing::AllOf(::testing::HasSubstr("libsymx_a.so: cannot resolve the plugin file"),
+                                           ::testing::HasSubstr("symbolic links")));
+  }
+}
+
+TEST(PluginText, KeepsUtf8AndShowsOtherBytesAsHex) {
+  // dlerror text of a library with damaged symbol names holds raw bytes
+  EXPECT_EQ(PluginText("caf\xc3\xa9 \xff\x80 \xe2\x82 ok"), "caf\xc3\xa9 \\xFF\\x80 \\xE2\\x82 ok");
+  EXPECT_EQ(PluginText("\xed\xa0\x80"), "\\xED\\xA0\\x80");  // a UTF-16 surrogate is no UTF-8
+  EXPECT_EQ(PluginText("\xf0\x9f\x98\x80!"), "\xf0\x9f\x98\x80!");
+  EXPECT_EQ(PluginText("\xc3", 1), "\\xC3");                     // cut by the buffer's end
 }
 
 }  // namespace

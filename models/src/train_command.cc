@@ -61,6 +61,9 @@ const std::vector<std::string> kHyperKeys = {
     "hidden",        "log_std_init", "normalize_obs", "normalize_reward", "clip_obs",
     "clip_reward",   "norm_epsilon"};
 
+// environments one ensemble may step at once (models x n_envs, models x eval_episodes)
+constexpr int64_t kMaxEnsembleSlots = 1000000;
+
 template <typename T>
 T GetChecked(const YamlMap& map, const std::string& key, T fallback, T low, T high,
              const char* what) {
@@ -177,6 +180,20 @@ TrainConfig ParseConfig(const std::string& path) {
     p.norm_epsilon = GetChecked<double>(h, "norm_epsilon", p.norm_epsilon, 0.0, 1.0,
                                         "a value in [0, 1]");
   }
+  // an ensemble steps all its models' environments at once, in training and in
+  // its final evaluation: bound what that asks for, as env.batch is for symx run
+  const int64_t models = std::min<int64_t>(c.ensemble, static_cast<int64_t>(c.seeds.size()));
+  const auto bound = [&](const char* key, int64_t per_model, const char* what) {
+    const int64_t slots = models * per_model;
+    if (slots <= kMaxEnsembleSlots) return;
+    const std::string message = fmt::format(
+        "an ensemble of {} models would step {} environments at once {} (limit {}): lower ensemble or {}",
+        models, slots, what, kMaxEnsembleSlots, key);
+    if (auto v = map.Find("ensemble")) v->Fail(message);
+    map.value().Fail(message);
+  };
+  bound("hyperparameters.n_envs", c.hp.n_envs, "while training");
+  bound("eval_episodes", c.eval_episodes, "in its evaluation");
   return c;
 }
 

@@ -1,8 +1,39 @@
 #include "symx/runtime/plugin_checks.h"
 
+#include <cstdio>
 #include <cstring>
 
 namespace symx {
+
+namespace {
+
+// length of the well-formed UTF-8 sequence (of 2 to 4 bytes) at s, or 0
+size_t Utf8SequenceLength(const unsigned char* s, size_t available) {
+  size_t len = 0;
+  unsigned min = 0;
+  if ((s[0] & 0xE0) == 0xC0) {
+    len = 2;
+    min = 0x80;
+  } else if ((s[0] & 0xF0) == 0xE0) {
+    len = 3;
+    min = 0x800;
+  } else if ((s[0] & 0xF8) == 0xF0) {
+    len = 4;
+    min = 0x10000;
+  } else {
+    return 0;
+  }
+  if (len > available) return 0;
+  unsigned code = s[0] & (0x7F >> len);
+  for (size_t k = 1; k < len; ++k) {
+    if ((s[k] & 0xC0) != 0x80) return 0;
+    code = (code << 6) | (s[k] & 0x3F);
+  }
+  if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return 0;
+  return len;
+}
+
+}  // namespace
 
 std::string PluginText(const char* text, size_t max_len) {
   std::string out;
@@ -14,8 +45,19 @@ std::string PluginText(const char* text, size_t max_len) {
     const unsigned char c = static_cast<unsigned char>(text[i]);
     if (c == '\n' || c == '\r' || c == '\t' || c == '\v' || c == '\f') {
       if (!out.empty() && out.back() != ' ') out += ' ';
-    } else if (c >= 0x20 && c != 0x7f) {
+    } else if (c >= 0x20 && c < 0x7f) {
       out += static_cast<char>(c);
+    } else if (c >= 0x80) {
+      // a well-formed UTF-8 sequence stays; any other byte is shown as \xNN
+      const size_t len = Utf8SequenceLength(reinterpret_cast<const unsigned char*>(text) + i, n - i);
+      if (len > 0) {
+        out.append(text + i, len);
+        i += len - 1;
+      } else {
+        char hex[8];
+        std::snprintf(hex, sizeof(hex), "\\x%02X", c);
+        out += hex;
+      }
     }
   }
   while (!out.empty() && out.back() == ' ') out.pop_back();

@@ -84,6 +84,22 @@ std::vector<std::string> PluginSearchPath(const std::vector<std::string>& config
 
 std::string PluginFileName(const std::string& library) { return "libsymx_" + library + ".so"; }
 
+namespace {
+
+// Whether path names a regular file (after symlinks). A path that exists but
+// cannot be resolved (a symlink loop, a folder we cannot search) is an error
+// saying why, not a filesystem_error from deep inside std::filesystem.
+bool IsPluginFile(const std::string& path) {
+  std::error_code ec;
+  const fs::file_status st = fs::status(path, ec);
+  if (ec && ec != std::errc::no_such_file_or_directory && ec != std::errc::not_a_directory) {
+    throw PluginError(path + ": cannot resolve the plugin file: " + ec.message());
+  }
+  return !ec && fs::is_regular_file(st);
+}
+
+}  // namespace
+
 std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
                                                    const std::vector<std::string>& search_path) {
   // 1. find the file
@@ -93,7 +109,7 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
     fs::path p(library);
     if (p.is_relative() && !search_path.empty()) p = fs::path(search_path.front()) / p;
     path = p.lexically_normal().string();
-    if (!fs::is_regular_file(path)) throw PluginError(path + ": plugin library not found");
+    if (!IsPluginFile(path)) throw PluginError(path + ": plugin library not found");
     // libsymx_NAME.so names the plugin NAME; any other file name is taken as is
     std::string stem = p.filename().string();
     if (stem.rfind("libsymx_", 0) == 0) stem = stem.substr(8);
@@ -102,7 +118,7 @@ std::shared_ptr<PluginLibrary> PluginLibrary::Open(const std::string& library,
     std::string searched;
     for (const std::string& dir : search_path) {
       const std::string candidate = (fs::path(dir) / PluginFileName(library)).string();
-      if (fs::is_regular_file(candidate)) {
+      if (IsPluginFile(candidate)) {
         path = candidate;
         break;
       }
