@@ -189,12 +189,12 @@ if ! grep -q "cut .*unusable: .*not a valid shared library" results/plugins_list
 fi
 
 echo "[${SECONDS}s] == signals, resume, concurrent runs"
-sed 's/episodes: 3/episodes: 60/; s/threads: 1/threads: 2/' base.yaml > long.yaml
+sed 's/episodes: 3/episodes: 400/; s/threads: 1/threads: 2/' base.yaml > long.yaml
 "$symx" run long.yaml --no-progress -o fresh > /dev/null 2>&1
 # signal mid-run, once the run has said how many jobs it has (a signal before
 # main, while the dynamic loader maps LibTorch, kills as the signal does)
 started() {  # started FILE: waits until the run prints its job count
-  for _ in $(seq 300); do grep -q "jobs (" "$1" 2> /dev/null && return 0; sleep 0.1; done
+  for _ in $(seq 900); do grep -q "jobs (" "$1" 2> /dev/null && return 0; sleep 0.1; done
   return 1
 }
 for sig in INT TERM; do
@@ -312,7 +312,10 @@ for sig in INT TERM; do
   rm -rf tout
   env --default-signal=INT "$symx" train train_long.yaml > /dev/null 2> "results/$name.err" &
   pid=$!
-  sleep 3
+  # signal it once it runs main (the output folder exists), not while LibTorch still maps:
+  # a signal before main ends the process as the signal does (docs/reliability.md)
+  for _ in $(seq 600); do [ -d tout ] && break; sleep 0.1; done
+  sleep 0.5
   kill -"$sig" "$pid"
   wait "$pid"
   rc=$?

@@ -28,6 +28,7 @@
 #include "symx/models/trainer_version.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/paths.h"
+#include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/yaml_reader.h"
 
@@ -260,30 +261,6 @@ std::string TrainingLogCsv(const std::vector<EpisodeRecord>& eps, int steps_per_
 
 constexpr int kExitInterrupted = 130;  // as symx run
 
-std::atomic<bool> g_stop{false};
-
-void OnSignal(int) { g_stop.store(true); }
-
-// SIGINT/SIGTERM stop training at the next update (finished models are kept);
-// the old handlers come back on every path
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    g_stop.store(false);
-    struct sigaction action {};
-    action.sa_handler = OnSignal;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
-
 struct Chunk {
   std::vector<uint64_t> seeds;
 };
@@ -399,7 +376,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
         Chunk chunk;
         {
           std::lock_guard<std::mutex> lock(mutex);
-          if (next_chunk >= chunks.size() || failed || g_stop.load()) return;
+          if (next_chunk >= chunks.size() || failed || StopRequested().load()) return;
           chunk = chunks[next_chunk++];
         }
         const auto start = std::chrono::steady_clock::now();
@@ -407,7 +384,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
         const int64_t m = ens.num_models();
         int64_t reported = 0;
         ens.Train(updates, [&](int64_t done) {
-          if (g_stop.load()) throw Stop();
+          if (StopRequested().load()) throw Stop();
           if (done - reported >= 50 || done == updates) {
             model_updates_done += (done - reported) * m;
             reported = done;
@@ -519,7 +496,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     std::cerr << "symx train: " << c.file << ": training failed: " << first_error << "\n";
     return 1;
   }
-  if (g_stop.load()) {
+  if (StopRequested().load()) {
     std::cerr << "symx train: interrupted; " << summary.size() << " of " << todo.size()
               << " models finished and kept in " << c.output << "; resume with: symx train " << c.file << "\n";
     return kExitInterrupted;

@@ -1,4 +1,3 @@
-#include <signal.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -21,6 +20,7 @@
 #include "symx/runtime/results.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/sha256.h"
+#include "symx/runtime/stop_signals.h"
 #include "symx/runtime/symmetry_set.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/worker_pool.h"
@@ -29,29 +29,6 @@ namespace symx {
 namespace fs = std::filesystem;
 
 namespace {
-
-std::atomic<bool> g_stop{false};
-
-void OnSignal(int) { g_stop.store(true); }
-
-// SIGINT/SIGTERM set g_stop while it lives; the old handlers come back on every path
-class StopOnSignals {
- public:
-  StopOnSignals() {
-    g_stop.store(false);
-    struct sigaction action {};
-    action.sa_handler = OnSignal;
-    sigaction(SIGINT, &action, &old_int_);
-    sigaction(SIGTERM, &action, &old_term_);
-  }
-  ~StopOnSignals() {
-    sigaction(SIGINT, &old_int_, nullptr);
-    sigaction(SIGTERM, &old_term_, nullptr);
-  }
-
- private:
-  struct sigaction old_int_ {}, old_term_ {};
-};
 
 struct Job {
   JobResult result;  // identity fields filled before running
@@ -258,7 +235,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     std::string first_error;
     const auto start = std::chrono::steady_clock::now();
     auto worker = [&](int) {
-      while (!g_stop.load()) {
+      while (!StopRequested().load()) {
         const std::size_t i = next.fetch_add(1);
         if (i >= jobs.size()) return;
         Job& job = jobs[i];
@@ -269,7 +246,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim,
                                 kActionLow, kActionHigh);
           policy.set_name(job.policy->name);
-          job.result.episodes = EvaluateJob(*job.model, policy, config.env, &g_stop, &steps);
+          job.result.episodes = EvaluateJob(*job.model, policy, config.env, &StopRequested(), &steps);
           WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
           job.done = true;
           finished.fetch_add(1);
@@ -281,16 +258,16 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
             first_error = "job " + job.result.model_set + "/" + fs::path(job.result.model_file).stem().string() +
                           "/" + job.result.policy + ": " + e.what();
           }
-          g_stop.store(true);
+          StopRequested().store(true);
           return;
         }
       }
     };
     const int to_run = static_cast<int>(jobs.size()) - resumed;
-    WorkerPool pool(std::min(config.threads, std::max(to_run, 0)), &g_stop, worker);
+    WorkerPool pool(std::min(config.threads, std::max(to_run, 0)), &StopRequested(), worker);
     const bool show = options.progress && ::isatty(STDERR_FILENO);
     const int64_t total_steps = static_cast<int64_t>(to_run) * steps_per_job;
-    while (show && finished.load() < static_cast<int>(jobs.size()) && !g_stop.load()) {
+    while (show && finished.load() < static_cast<int>(jobs.size()) && !StopRequested().load()) {
       const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
       ShowProgress(steps, total_steps, finished.load(), static_cast<int>(jobs.size()), s);
       std::this_thread::sleep_for(std::chrono::milliseconds(200));
