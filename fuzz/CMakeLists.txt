@@ -13,6 +13,7 @@ function(symx_add_fuzzer name)
   target_link_libraries(fuzz_${name} PRIVATE ${F_LIBS})
   target_compile_options(fuzz_${name} PRIVATE ${SYMX_WARNINGS} -fsanitize=fuzzer,address,undefined)
   target_link_options(fuzz_${name} PRIVATE -fsanitize=fuzzer,address,undefined)
+  set_property(GLOBAL APPEND PROPERTY SYMX_FUZZ_TARGETS fuzz_${name})
 endfunction()
 
 # one fragment per fuzz target: fuzz/<name>.cmake calls symx_add_fuzzer
@@ -20,3 +21,7 @@ file(GLOB SYMX_FUZZ_FRAGMENTS ${CMAKE_CURRENT_SOURCE_DIR}/*.cmake)
 foreach(fragment ${SYMX_FUZZ_FRAGMENTS})
   include(${fragment})
 endforeach()
+
+# every fuzz target and nothing else (scripts/fuzz.sh builds this one)
+get_property(SYMX_FUZZ_TARGET_LIST GLOBAL PROPERTY SYMX_FUZZ_TARGETS)
+add_custom_target(symx_fuzzers DEPENDS ${SYMX_FUZZ_TARGET_LIST})

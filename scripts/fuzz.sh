@@ -10,7 +10,7 @@ shift || true
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSYMX_BUILD_FUZZERS=ON \
   -DSYMX_BUILD_TESTS=OFF -DSYMX_BUILD_BENCHMARKS=OFF "$@" > build-fuzz.configure.log 2>&1 \
   || { cat build-fuzz.configure.log; exit 1; }
-cmake --build build-fuzz -j2
+cmake --build build-fuzz -j2 --target symx_fuzzers
 export ASAN_OPTIONS=detect_leaks=0:abort_on_error=1
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 status=0
