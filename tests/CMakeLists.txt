@@ -96,6 +96,7 @@ target_compile_definitions(verify_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} 
 add_dependencies(verify_command_test symx_test_plugins symx)
 symx_add_test(cli_test SOURCES cli_test.cc)
 target_compile_definitions(cli_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>")
+target_include_directories(cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(cli_test symx)
 
 # the plugin SDK from outside: install, build examples/wrist_roll with

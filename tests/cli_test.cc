@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <string>
 
+#include "run_shell.h"
+
 
 namespace symx {
 namespace {
@@ -15,20 +17,11 @@ namespace {
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = testing::ShellResult;
 
 Result Symx(const std::string& args) {
   const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return testing::RunShell(command);
 }
 
 // a usage error: exactly this one line, status 2

@@ -20,6 +20,7 @@
 #include "symx/runtime/plugin_loader.h"
 #include "temp_dir.h"
 #include "test_models.h"
+#include "run_shell.h"
 
 namespace symx {
 namespace {
@@ -46,20 +47,11 @@ std::string WriteTruncated(const std::string& dir, const std::string& name, size
   return testing::WriteText(dir + "/libsymx_" + name + ".so", bytes);
 }
 
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = testing::ShellResult;
 
 Result Symx(const std::string& args, const std::string& env = "") {
   const std::string command = env + " " + SYMX_BINARY + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return testing::RunShell(command);
 }
 
 const std::vector<std::string> kBroken = {SYMX_TEST_BROKEN_PLUGIN_DIR};

@@ -22,6 +22,7 @@
 #include "symx/runtime/symmetry_set.h"
 #include "temp_dir.h"
 #include "test_models.h"
+#include "run_shell.h"
 
 namespace symx {
 namespace {
@@ -31,20 +32,11 @@ namespace fs = std::filesystem;
 
 constexpr int kW = 96, kH = 72;  // small panels: fast, also under the sanitizers
 
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = testing::ShellResult;
 
 Result Symx(const std::string& args) {
   const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return testing::RunShell(command);
 }
 
 int Lines(const std::string& text) {

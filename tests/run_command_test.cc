@@ -19,6 +19,7 @@
 #include "symx/runtime/output_lock.h"
 #include "temp_dir.h"
 #include "test_models.h"
+#include "run_shell.h"
 
 namespace symx {
 namespace {
@@ -28,20 +29,11 @@ using ::testing::HasSubstr;
 using ::testing::Not;
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string output;
-};
+using Result = testing::ShellResult;
 
 Result Symx(const std::string& args) {
   const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string output;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) output.append(buf, n);
-  const int status = ::pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return testing::RunShell(command);
 }
 
 int Lines(const std::string& path) {

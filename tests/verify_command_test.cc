@@ -11,6 +11,7 @@
 
 #include "temp_dir.h"
 #include "test_models.h"
+#include "run_shell.h"
 
 namespace symx {
 namespace {
@@ -28,18 +29,15 @@ struct Result {
 Result Symx(const std::string& args, const std::string& dir) {
   const std::string err_file = dir + "/stderr.txt";
   const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>" + err_file;
-  FILE* pipe = ::popen(command.c_str(), "r");
-  std::string out;
-  char buf[4096];
-  size_t n;
-  while ((n = std::fread(buf, 1, sizeof(buf), pipe)) > 0) out.append(buf, n);
-  const int status = ::pclose(pipe);
+  const testing::ShellResult r = testing::RunShell(command);
   std::string err;
   if (FILE* f = std::fopen(err_file.c_str(), "r")) {
+    char buf[4096];
+    size_t n;
     while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) err.append(buf, n);
     std::fclose(f);
   }
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out, err};
+  return {r.status, r.output, err};
 }
 
 const std::string kShipped = SYMX_SOURCE_DIR "/configs/symmetries.yaml";
