@@ -24,9 +24,9 @@ struct Fixture {
   Fixture() {
     const std::vector<std::string> dirs = {SYMX_PLUGIN_BUILD_DIR};
     auto library = symx::PluginLibrary::Open("reflection", dirs);
-    local = std::make_unique<symx::SymmetryTransform>("reflect_y", library,
-                                                      std::vector<std::pair<std::string, std::string>>{}, kObs, kAct);
-    remote = symx::IsolatedPlugin::Start("reflect_y", library->path(), {}, kObs, kAct);
+    const std::vector<std::pair<std::string, std::string>> params = {{"obs_negate", "1 4 7 9"}, {"action_negate", "0"}};
+    local = std::make_unique<symx::SymmetryTransform>("reflect_y", library, params, kObs, kAct);
+    remote = symx::IsolatedPlugin::Start("reflect_y", library->path(), params, kObs, kAct);
     std::mt19937 gen(1);
     std::uniform_real_distribution<float> u(-1, 1);
     obs.resize(1000 * kObs);

@@ -28,10 +28,12 @@ struct Fixture {
     const std::vector<std::string> dirs = {SYMX_PLUGIN_BUILD_DIR};
     reflection = std::make_unique<symx::SymmetryTransform>(
         "reflect_y", symx::PluginLibrary::Open("reflection", dirs),
-        std::vector<std::pair<std::string, std::string>>{}, symx::kObsDim, symx::kActDim);
+        std::vector<std::pair<std::string, std::string>>{{"obs_negate", "1 4 7 9"}, {"action_negate", "0"}},
+        symx::kObsDim, symx::kActDim);
     rotation = std::make_unique<symx::SymmetryTransform>(
         "rotate_base", symx::PluginLibrary::Open("rotation", dirs),
-        std::vector<std::pair<std::string, std::string>>{}, symx::kObsDim, symx::kActDim);
+        std::vector<std::pair<std::string, std::string>>{{"vectors", "0 3 6"}, {"angle_index", "9"}},
+        symx::kObsDim, symx::kActDim);
   }
   std::vector<std::vector<symx::Candidate>> Policies() const {
     return {{}, {{"rotate_base", {rotation.get()}}}, {{"reflect_y", {reflection.get()}}}};

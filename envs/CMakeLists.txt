@@ -1,10 +1,14 @@
-# envs: the MuJoCo WidowX reach environment (batched, kinematic).
+# envs: the task interface and registry, the MuJoCo WidowX reach environment
+# (batched, kinematic) and the point_mass example task.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/widowx.xml SYMX_WIDOWX_MJCF)
 configure_file(src/widowx_mjcf.cc.in ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS widowx.xml)
 
 add_library(symx_envs STATIC
   src/widowx_reach.cc
+  src/widowx_task.cc
+  src/point_mass.cc
+  src/task_registry.cc
   src/mujoco_handlers.cc
   ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc)
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

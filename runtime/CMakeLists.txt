@@ -6,6 +6,12 @@ target_link_libraries(symx_common PUBLIC yaml-cpp)
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
+# The task section of run and training configs (task registry + YAML reader)
+add_library(symx_task_config STATIC src/task_config.cc)
+target_link_libraries(symx_task_config PUBLIC symx_common symx_envs)
+target_compile_options(symx_task_config PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_task_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
 # TorchScript model loading (the only runtime file that includes LibTorch)
 add_library(symx_model STATIC src/model.cc src/model_file.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -56,12 +62,13 @@ add_library(symx_runtime STATIC
   src/worker_pool.cc
   src/run_command.cc
   src/plugins_command.cc
+  src/tasks_command.cc
   src/verifier.cc
   src/verify_batch.cc
   src/verify_report.cc
   src/verify_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_model symx_envs Threads::Threads)
+target_link_libraries(symx_runtime PUBLIC symx_common symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
 
 add_executable(symx src/main.cc)

@@ -53,8 +53,8 @@ models:
   s: ./m*.pt
 plugin_path: [$test_plugins]
 plugins:
-  - {name: reflect_y, library: reflection}
-  - {name: rotate_base, library: rotation}
+  - {name: reflect_y, preset: reflection}
+  - {name: rotate_base, preset: rotation}
 policies:
   base: {candidates: []}
   reflection: {candidates: [reflect_y]}
@@ -98,7 +98,7 @@ echo "[${SECONDS}s] == config files"
 mkdir -p adir
 mkfifo fifo.yaml
 printf 'env: {task: widowx_reach}\n---\nenv: {}\n' > two_docs.yaml
-printf 'env: {task: "wid\\nowx\\e[31m"}\nplugins:\n  - {name: x, library: reflection}\n' > escapes.yaml
+printf 'env: {task: "wid\\nowx\\e[31m"}\nplugins:\n  - {name: x, preset: reflection}\n' > escapes.yaml
 run_bg file_missing 1 "nope.yaml: cannot open file" "$symx" run nope.yaml
 run_bg file_folder 1 "is a folder, not a config file" "$symx" run adir
 run_bg file_devzero 1 "config is larger than 16 MiB" "$symx" run /dev/zero
@@ -135,10 +135,10 @@ bad plugin_unknown_lib 's/library: rotation/library: nosuch/' "plugin library 'n
 bad plugin_identity 's/name: rotate_base/name: identity/' "'identity' is built in"
 bad plugin_dup 's/name: rotate_base/name: reflect_y/' "two plugins are declared under the name 'reflect_y'"
 bad plugin_nul 's/library: rotation/library: "rot\\0ation"/' "plugins[1].library: expected a string without NUL"
-bad plugin_isolate 's/library: rotation}/library: rotation, isolate: maybe}/' "isolate: expected true or false"
-bad plugin_param 's/library: rotation}/library: rotation, params: {foo: 1}}/' "unknown parameter 'foo'"
-bad plugin_param_range 's/library: reflection}/library: reflection, params: {obs_negate: [99]}}/' "index 99 is out of range"
-bad plugin_param_nan 's/library: rotation}/library: rotation, params: {angle_deg: nan}}/' "parameter 'angle_deg': expected a number"
+bad plugin_isolate 's/preset: rotation}/library: rotation, isolate: maybe}/' "isolate: expected true or false"
+bad plugin_param 's/preset: rotation}/library: rotation, params: {foo: 1}}/' "unknown parameter 'foo'"
+bad plugin_param_range 's/preset: reflection}/library: reflection, params: {obs_negate: [99]}}/' "index 99 is out of range"
+bad plugin_param_nan 's/preset: rotation}/preset: rotation, params: {angle_deg: nan}}/' "parameter 'angle_deg': expected a number"
 bad policy_undeclared 's/candidates: \[reflect_y\]/candidates: [zz]/' "policy names undeclared plugin 'zz'"
 bad policy_empty_comp 's/candidates: \[reflect_y\]/candidates: [[]]/' "a composition needs at least one plugin"
 bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average' or 'average_unclipped'"

@@ -23,6 +23,9 @@ namespace symx {
 namespace {
 
 using Params = std::vector<std::pair<std::string, std::string>>;
+// widowx_reach's presets: the shipped plugins have no default indices
+const Params kReflect = {{"obs_negate", "1 4 7 9"}, {"action_negate", "0"}};
+const Params kRotate = {{"vectors", "0 3 6"}, {"angle_index", "9"}};
 constexpr int kObs = 15, kAct = 6;
 
 std::string Crashing() { return std::string(SYMX_TEST_PLUGIN_DIR) + "/libsymx_crashing.so"; }
@@ -98,15 +101,15 @@ void ExpectIdentical(const std::string& library, const Params& params) {
 }
 
 TEST(IsolatedPlugin, GivesTheInProcessBitsForReflectionAndRotation) {
-  ExpectIdentical("reflection", {});
+  ExpectIdentical("reflection", kReflect);
   ExpectIdentical("reflection", {{"obs_negate", "1 4 7 9 13"}, {"action_negate", "0 4"}});
-  ExpectIdentical("rotation", {});  // state-dependent: transform_obs_with crosses too
-  ExpectIdentical("rotation", {{"angle_deg", "30"}});
+  ExpectIdentical("rotation", kRotate);  // state-dependent: transform_obs_with crosses too
+  ExpectIdentical("rotation", {{"vectors", "0 3 6"}, {"angle_index", "9"}, {"angle_deg", "30"}});
 }
 
 TEST(IsolatedPlugin, GrowsTheSharedMemoryForBigBatchesAndServesSmallOnesAfter) {
-  SymmetryTransform local("r", PluginLibrary::Open("rotation", {SYMX_PLUGIN_BUILD_DIR}), {}, kObs, kAct);
-  auto remote = IsolatedPlugin::Start("r", Shipped("rotation"), {}, kObs, kAct);
+  SymmetryTransform local("r", PluginLibrary::Open("rotation", {SYMX_PLUGIN_BUILD_DIR}), kRotate, kObs, kAct);
+  auto remote = IsolatedPlugin::Start("r", Shipped("rotation"), kRotate, kObs, kAct);
   for (int64_t rows : {3, 100000, 5, 20000, 150000}) {  // 64 KiB at first; 150000 rows: 2 x 9 MB
     const auto obs = Random(rows * kObs, static_cast<uint32_t>(rows)), act = Random(rows * kAct, 9);
     std::vector<float> a(rows * kObs), b(rows * kObs), c(rows * kAct), d(rows * kAct);
@@ -189,7 +192,7 @@ TEST(IsolatedPlugin, ALibraryThatCrashesWhileLoadingIsNamed) {
 }
 
 TEST(IsolatedPlugin, ARefusedCreateSaysWhatTheInProcessLoaderSays) {
-  const Params bad = {{"action_negate", "6"}};
+  const Params bad = {{"obs_negate", "1"}, {"action_negate", "6"}};
   const std::string local = ErrorOf([&] {
     SymmetryTransform("m", PluginLibrary::Open("reflection", {SYMX_PLUGIN_BUILD_DIR}), bad, kObs, kAct);
   });
@@ -248,7 +251,7 @@ TEST(IsolatedPlugin, DestructionReapsTheChildAndLeaksNoDescriptor) {
   // a descriptor opened without O_CLOEXEC must not reach the child either
   const int leaky = open("/dev/null", O_RDONLY);
   ASSERT_GE(leaky, 0);
-  auto p = IsolatedPlugin::Start("r", Shipped("reflection"), {}, kObs, kAct);
+  auto p = IsolatedPlugin::Start("r", Shipped("reflection"), kReflect, kObs, kAct);
   const pid_t child = p->pid();
   ASSERT_GT(child, 0);
   EXPECT_EQ(OpenFds(child), (std::set<int>{0, 1, 2, 3, 4}));

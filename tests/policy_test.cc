@@ -156,7 +156,7 @@ TEST(SymmetryPolicy, WithNoCandidatesItIsTheBasePolicyStepForStep) {
   }
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(results[i].episode_return, returns[i]) << "episode " << i;
-    EXPECT_EQ(results[i].final_distance, sim.distance(i));
+    EXPECT_EQ(results[i].metrics.at(1), sim.distance(i));  // final_distance
     EXPECT_EQ(results[i].wins, std::vector<int>{kEpisodeSteps});
   }
 }
@@ -193,7 +193,9 @@ TEST(Evaluator, EpisodesArePairedAcrossPoliciesAndBatchSizes) {
   auto rotate = MakeTransform("rotation");
   EnvConfig env;
   env.episodes = 7;
-  env.options.start = StartMode::kRandomBase;
+  WidowXReachOptions random_base;
+  random_base.start = StartMode::kRandomBase;
+  env.task = std::make_shared<const WidowXReachTask>(random_base);
   SymmetryPolicy policy({{"rotate", {rotate.get()}}}, ChooseMode::kValue, 15, 6);
   const auto all = EvaluateJob(*model, policy, env);
   env.batch = 3;  // batches of 3, 3 and 1
@@ -337,8 +339,9 @@ TEST(Evaluator, SuccessAndDistancesOfRealEpisodesMatchAPlainStepLoop) {
       min_distance = std::min(min_distance, sim.distance(0));
     }
     const bool success = min_distance <= 0.05;
-    EXPECT_EQ(results[k].min_distance, min_distance) << "episode " << k;
-    EXPECT_EQ(results[k].final_distance, sim.distance(0)) << "episode " << k;
+    ASSERT_EQ(results[k].metrics.size(), 2u);
+    EXPECT_EQ(results[k].metrics[0], min_distance) << "episode " << k;  // min_distance
+    EXPECT_EQ(results[k].metrics[1], sim.distance(0)) << "episode " << k;  // final_distance
     EXPECT_EQ(results[k].success, success) << "episode " << k;
     EXPECT_EQ(results[k].episode_return, ret) << "episode " << k;
     successes += success;

@@ -15,7 +15,22 @@ using testing::Obs;
 const std::vector<float> kObs = {0.1f, 0.2f, 0.3f, -0.4f, 0.5f, -0.6f, 0.07f, -0.08f,
                                  0.29f, 0.4f, -1.2f, 1.0f, -1.3f, 0.25f, 0.0f};
 
-TEST(ReflectionPlugin, PaperDefaultsNegateYAndQ1AndActionZero) {
+// Plugins carry no task's layout: without indices they refuse to load, naming
+// the parameter (widowx_reach's presets hold the paper's indices).
+TEST(ReflectionPlugin, HasNoDefaultIndices) {
+  for (const char* library : {"reflection", "rotation"}) {
+    const auto lib = PluginLibrary::Open(library, {SYMX_TEST_PLUGIN_DIR, SYMX_PLUGIN_BUILD_DIR});
+    try {
+      SymmetryTransform t(library, lib, {}, 15, 6);
+      FAIL() << library << " loaded without indices";
+    } catch (const PluginError& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("is required"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(std::string(library) == "reflection" ? "'obs_negate'" : "'vectors'"));
+    }
+  }
+}
+
+TEST(ReflectionPlugin, PaperPresetNegatesYAndQ1AndActionZero) {
   auto t = MakeTransform("reflection");
   EXPECT_TRUE(t->claims_involution());
   const std::vector<float> expected = {0.1f, -0.2f, 0.3f, -0.4f, -0.5f, -0.6f, 0.07f, 0.08f,

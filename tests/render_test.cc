@@ -88,7 +88,9 @@ class RenderTest : public ::testing::Test {
 
   RunConfig Config(int steps = 12) const {
     RunConfig config = LoadRunConfig(config_);
-    config.env.options.episode_steps = steps;  // a short episode: a few frames
+    WidowXReachOptions options;
+    options.episode_steps = steps;  // a short episode: a few frames
+    config.env.task = std::make_shared<const WidowXReachTask>(options);
     return config;
   }
   RenderOptions Options() const {

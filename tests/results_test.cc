@@ -22,17 +22,24 @@ namespace {
 using ::testing::HasSubstr;
 using ::testing::Not;
 
+// widowx_reach's metrics
+const std::vector<std::string> kMetrics = {"min_distance", "final_distance"};
+
 // a job whose episodes succeed `successes` times out of `n`, each returning `ret`
 JobResult Job(const std::string& model, const std::string& policy, int successes, int n, double ret) {
-  JobResult job{"set", model, policy, {"identity", "mirror"}, {}};
+  JobResult job;
+  job.model_set = "set";
+  job.model_file = model;
+  job.policy = policy;
+  job.candidate_labels = {"identity", "mirror"};
+  job.metric_names = kMetrics;
   for (int i = 0; i < n; ++i) {
     EpisodeResult e;
     e.episode = i;
     e.seed = 9;
     e.episode_return = ret;
     e.success = i < successes;
-    e.min_distance = e.success ? 0.01 : 0.2;
-    e.final_distance = 0.3;
+    e.metrics = {e.success ? 0.01 : 0.2, 0.3};
     e.wins = {75, 25};
     e.mean_value_gap = 0.5;
     job.episodes.push_back(e);
@@ -157,29 +164,29 @@ TEST(JobFiles, RoundTripAndRejectAnotherFingerprint) {
   const std::string path = dir + "/" + JobFileName(job);
   EXPECT_THAT(path, HasSubstr("set__m0__mirror.csv"));
   WriteFileAtomically(path, JobCsv(job, "abc"));
-  const auto back = ReadJobCsv(path, "abc");
+  const auto back = ReadJobCsv(path, "abc", kMetrics);
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->candidate_labels, job.candidate_labels);
   ASSERT_EQ(back->episodes.size(), 4u);
   EXPECT_EQ(back->episodes[2].wins, (std::vector<int>{75, 25}));
   EXPECT_DOUBLE_EQ(back->episodes[1].episode_return, -2.5);
-  EXPECT_FALSE(ReadJobCsv(path, "other").has_value());
+  EXPECT_FALSE(ReadJobCsv(path, "other", kMetrics).has_value());
   testing::WriteText(path, ReadFile(path).substr(0, 120));  // a truncated file is not reused
-  EXPECT_FALSE(ReadJobCsv(path, "abc").has_value());
+  EXPECT_FALSE(ReadJobCsv(path, "abc", kMetrics).has_value());
 }
 
 TEST(JobFiles, KeepEveryDigitSoAResumedRunIsExact) {
   const std::string dir = testing::MakeTempDir();
   JobResult job = Job("/models/m0.pt", "mirror", 1, 2, 0.0);
   job.episodes[0].episode_return = -12.345678901234567;  // 17 significant digits
-  job.episodes[0].min_distance = 0.1 + 0.2;
-  job.episodes[1].final_distance = 1.0 / 3.0;
+  job.episodes[0].metrics[0] = 0.1 + 0.2;
+  job.episodes[1].metrics[1] = 1.0 / 3.0;
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp");
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->episodes[0].episode_return, job.episodes[0].episode_return);  // bit for bit
-  EXPECT_EQ(back->episodes[0].min_distance, job.episodes[0].min_distance);
-  EXPECT_EQ(back->episodes[1].final_distance, job.episodes[1].final_distance);
+  EXPECT_EQ(back->episodes[0].metrics[0], job.episodes[0].metrics[0]);
+  EXPECT_EQ(back->episodes[1].metrics[1], job.episodes[1].metrics[1]);
   // so the summary of a resumed run is the same text as an uninterrupted one
   EXPECT_EQ(SummaryJson(Summarize({*back}, "")), SummaryJson(Summarize({job}, "")));
 }
@@ -188,7 +195,7 @@ TEST(JobFiles, AModelPathWithCommasQuotesAndNewlinesRoundTrips) {
   const std::string dir = testing::MakeTempDir();
   const JobResult job = Job("/models/a,b \"c\"\nd.pt", "mirror", 1, 2, -1.0);
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp");
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
   ASSERT_TRUE(back.has_value()) << ReadFile(dir + "/j.csv");
   EXPECT_EQ(back->model_file, job.model_file);
   const auto rows = ParseCsv(EpisodesCsv({job}));
@@ -240,7 +247,7 @@ TEST(Summarize, AverageModesReportNoWinnerAndNoValueGap) {
   EXPECT_THAT(csv, HasSubstr(",1,,\n"));  // success, empty wins, empty value gap
   const std::string dir = testing::MakeTempDir();
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp");
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
   ASSERT_TRUE(back.has_value());
   EXPECT_TRUE(back->episodes[0].wins.empty());
   EXPECT_TRUE(std::isnan(back->episodes[0].mean_value_gap));

@@ -59,8 +59,8 @@ class RunCommandTest : public ::testing::Test {
                               "models: {test: models/*.pt}\n"
                               "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
                               "plugins:\n"
-                              "  - {name: reflect_y, library: reflection}\n"
-                              "  - {name: rotate_base, library: rotation}\n" + extra_plugins +
+                              "  - {name: reflect_y, preset: reflection}\n"
+                              "  - {name: rotate_base, preset: rotation}\n" + extra_plugins +
                               "policies:\n"
                               "  base: {candidates: []}\n"
                               "  reflection: {candidates: [reflect_y]}\n"
@@ -233,7 +233,7 @@ TEST_F(RunCommandTest, VerifyPassesTheShippedSymmetriesAndFailsAWrongOne) {
                                HasSubstr("rotate_base+reflect_y: PASS"), HasSubstr("all 6 transforms")));
   const std::string wrong = testing::WriteText(
       dir_ + "/wrong.yaml", "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
-                            "plugins: [{name: flip_x, library: mirror_x}, {name: reflect_y, library: reflection}]\n");
+                            "plugins: [{name: flip_x, library: mirror_x}, {name: reflect_y, preset: reflection}]\n");
   const Result bad = Symx("verify " + wrong + " --states 100");
   EXPECT_EQ(bad.status, 3) << "3: not a symmetry; 1 is for errors, 2 for usage";
   EXPECT_THAT(bad.output, AllOf(HasSubstr("flip_x: FAIL"), HasSubstr("reflect_y: PASS"),
@@ -437,7 +437,7 @@ TEST_F(RunCommandTest, IsolatedPluginsGiveTheSameEpisodesAndACrashNamesThePlugin
   ASSERT_EQ(Symx("run --output " + dir_ + "/host " + host).status, 0);
   // the same plugins, each instance in a child process: the same bytes
   std::string text = ReadFile(host);
-  for (const char* lib : {"library: reflection}", "library: rotation}"}) {
+  for (const char* lib : {"preset: reflection}", "preset: rotation}"}) {
     const auto at = text.find(lib);
     ASSERT_NE(at, std::string::npos);
     text.insert(at + std::string(lib).size() - 1, ", isolate: true");

@@ -47,7 +47,7 @@ models:
   exp1: models/*.pt
 plugins:
   - {name: reflect_y, library: reflection, params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}
-  - {name: rotate_base, library: rotation}
+  - {name: rotate_base, preset: rotation}
 policies:
   base: {candidates: []}
   combined: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average}
@@ -56,8 +56,10 @@ output: out
 
 TEST_F(RunConfigTest, ReadsAGoodConfigAndResolvesPaths) {
   const RunConfig c = LoadRunConfig(Write(kGood));
-  EXPECT_EQ(c.env.options.start, StartMode::kRandomBase);
-  EXPECT_EQ(c.env.options.base_low, -1.5);
+  const auto* widowx = dynamic_cast<const WidowXReachTask*>(c.env.task.get());
+  ASSERT_NE(widowx, nullptr);
+  EXPECT_EQ(widowx->options().start, StartMode::kRandomBase);
+  EXPECT_EQ(widowx->options().base_low, -1.5);
   EXPECT_EQ(c.env.episodes, 10);
   EXPECT_EQ(c.env.seed, 4u);
   ASSERT_EQ(c.model_sets.size(), 1u);
@@ -77,7 +79,7 @@ TEST_F(RunConfigTest, ReadsAGoodConfigAndResolvesPaths) {
   const RunConfig again = LoadRunConfig(dir_ + "/resolved.yaml");
   EXPECT_EQ(again.policies[1].candidates, c.policies[1].candidates);
   EXPECT_EQ(again.model_sets[0].files, c.model_sets[0].files);
-  EXPECT_EQ(again.env.options.base_high, 1.5);
+  EXPECT_EQ(dynamic_cast<const WidowXReachTask&>(*again.env.task).options().base_high, 1.5);
 }
 
 TEST_F(RunConfigTest, MissingFile) {
@@ -113,7 +115,7 @@ TEST_F(RunConfigTest, MissingRequiredKey) {
 }
 
 TEST_F(RunConfigTest, PolicyNamingAnUndeclaredPlugin) {
-  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\nplugins: [{name: r, library: reflection}]\n"
+  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\nplugins: [{name: r, preset: reflection}]\n"
                     "policies: {p: {candidates: [r, [r, rotate]]}}\noutput: o\n"),
               AllOf(HasSubstr("policies.p.candidates[1][1]"), HasSubstr("undeclared plugin 'rotate' (declared: r)")));
 }
@@ -134,7 +136,7 @@ TEST_F(RunConfigTest, RelativePathThatDoesNotExist) {
 
 TEST_F(RunConfigTest, TwoPluginsUnderOneName) {
   EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\n"
-                    "plugins: [{name: r, library: reflection}, {name: r, library: rotation}]\n"
+                    "plugins: [{name: r, preset: reflection}, {name: r, preset: rotation}]\n"
                     "policies: {base: {candidates: []}}\noutput: o\n"),
               AllOf(HasSubstr("plugins[1].name"), HasSubstr("two plugins are declared under the name 'r'")));
 }
@@ -152,7 +154,7 @@ TEST_F(RunConfigTest, NamesMustBeSafeInFileNames) {
               HasSubstr("invalid policy name 'my__policy'"));
   EXPECT_THAT(Error("env: {}\nmodels: {a/b: models/a.pt}\npolicies: {p: {candidates: []}}\noutput: o\n"),
               HasSubstr("invalid model set name 'a/b'"));
-  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\nplugins: [{name: 'r+s', library: reflection}]\n"
+  EXPECT_THAT(Error("env: {}\nmodels: {a: models/a.pt}\nplugins: [{name: 'r+s', preset: reflection}]\n"
                     "policies: {p: {candidates: []}}\noutput: o\n"),
               HasSubstr("invalid plugin name 'r+s'"));
 }

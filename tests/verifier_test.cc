@@ -155,7 +155,7 @@ TEST(Verifier, ZeroNearClipStatesSkipsThatCheck) {
   EXPECT_TRUE(r.passed);
   EXPECT_TRUE(r.near_clip.empty());
   EXPECT_THAT(FormatReport(r, o), HasSubstr("near the +-3.2 joint clip: skipped (--clip-states 0)"));
-  EXPECT_THAT(ReportJson(r), HasSubstr("\"name\": \"near the +-3.2 joint clip\", \"judged\": false, \"skipped\": true"));
+  EXPECT_THAT(ReportJson(r, o.task->spec()), HasSubstr("\"name\": \"near the +-3.2 joint clip\", \"judged\": false, \"skipped\": true"));
 }
 
 TEST(Verifier, ReportsViewsOutsideTheGoalBoxApartFromEquivariance) {
@@ -189,12 +189,14 @@ TEST(Verifier, ReportsViewsOutsideTheGoalBoxApartFromEquivariance) {
 TEST(Verifier, ChecksTheTasksOwnStartStates) {
   auto reflection = MakeTransform("reflection");
   auto rotation = MakeTransform("rotation");
-  WidowXReachOptions fixed, random_base;
-  random_base.start = StartMode::kRandomBase;
-  const TaskStateSet fixed_starts = StartStates(fixed, 3, 50), random_starts = StartStates(random_base, 3, 50);
+  WidowXReachOptions random_options;
+  random_options.start = StartMode::kRandomBase;
+  const auto fixed = std::make_shared<const WidowXReachTask>();
+  const auto random_base = std::make_shared<const WidowXReachTask>(random_options);
+  const TaskStateSet fixed_starts = StartStates(*fixed, 3, 50), random_starts = StartStates(*random_base, 3, 50);
   ASSERT_EQ(fixed_starts.states.size(), 50u);
-  EXPECT_EQ(fixed_starts.states[0].q[0], kStartPose[0]);
-  EXPECT_NE(random_starts.states[0].q[0], random_starts.states[1].q[0]);
+  EXPECT_EQ(fixed_starts.states[0].state[0], kStartPose[0]);  // q1
+  EXPECT_NE(random_starts.states[0].state[0], random_starts.states[1].state[0]);
   VerifyOptions o = Small();
   o.clip_states = 0;
 

@@ -66,7 +66,7 @@ TEST_F(VerifyCommandTest, EveryAllowedClipStatesValueWorks) {
 }
 
 TEST_F(VerifyCommandTest, VerdictAndReportGoToStdout) {
-  const std::string config = Config("{name: flip_x, library: mirror_x}, {name: reflect_y, library: reflection}");
+  const std::string config = Config("{name: flip_x, library: mirror_x}, {name: reflect_y, preset: reflection}");
   const Result r = Symx("verify " + config + " --states 50 --clip-states 10", dir_);
   EXPECT_EQ(r.status, 3);
   EXPECT_EQ(r.err, "") << "nothing on stderr for a verdict";
@@ -109,7 +109,7 @@ TEST_F(VerifyCommandTest, JsonIsOneObjectWithEveryCheck) {
 }
 
 TEST_F(VerifyCommandTest, RequireInDistributionJudgesViewsOutsideTheGoalBox) {
-  const std::string config = Config("{name: turn, library: turn_to}, {name: reflect_y, library: reflection}",
+  const std::string config = Config("{name: turn, library: turn_to}, {name: reflect_y, preset: reflection}",
                                     "env: {start: random_base}\n");
   const Result warned = Symx("verify " + config + " --states 100 --clip-states 0", dir_);
   EXPECT_EQ(warned.status, 0) << warned.out;
@@ -123,7 +123,7 @@ TEST_F(VerifyCommandTest, RequireInDistributionJudgesViewsOutsideTheGoalBox) {
 
 TEST_F(VerifyCommandTest, ChecksTheStatesAModelVisits) {
   testing::SaveRandomMlpModel(dir_ + "/m.pt", 4);
-  const std::string config = Config("{name: reflect_y, library: reflection}, {name: flip_x, library: mirror_x}",
+  const std::string config = Config("{name: reflect_y, preset: reflection}, {name: flip_x, library: mirror_x}",
                                     "env: {start: random_base, seed: 5}\n");
   const Result r = Symx("verify " + config + " --states 20 --clip-states 0 --model " + dir_ +
                             "/m.pt --model-episodes 3",

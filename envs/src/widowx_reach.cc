@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <mutex>
 #include <stdexcept>
 
@@ -152,6 +153,7 @@ WidowXReachBatch::WidowXReachBatch(int num_envs, WidowXReachOptions options)
       goal_(num_envs * 3),
       ee_(num_envs * 3),
       distance_(num_envs),
+      min_distance_(num_envs),
       steps_(num_envs),
       obs_(num_envs * kObsDim) {
   if (num_envs <= 0) throw std::invalid_argument("WidowXReachBatch: num_envs must be >= 1");
@@ -200,7 +202,18 @@ void WidowXReachBatch::SetState(int env, const double* q, const double* goal) {
   std::copy(q, q + kNumJoints, q_.begin() + env * kNumJoints);
   std::copy(goal, goal + 3, goal_.begin() + env * 3);
   steps_[env] = 0;
+  min_distance_[env] = std::numeric_limits<double>::infinity();  // distances after steps count
   UpdateKinematics(env);
+}
+
+void WidowXReachBatch::GetState(int env, double* state) const {
+  std::copy(joints(env), joints(env) + kNumJoints, state);
+  std::copy(goal(env), goal(env) + 3, state + kNumJoints);
+}
+
+void WidowXReachBatch::Metrics(int env, double* out) const {
+  out[0] = min_distance_[env];
+  out[1] = distance_[env];
 }
 
 void WidowXReachBatch::UpdateKinematics(int env) {
@@ -247,6 +260,7 @@ float WidowXReachBatch::StepChecked(int env, const float* action) {
   }
   ++steps_[env];
   UpdateKinematics(env);
+  min_distance_[env] = std::min(min_distance_[env], distance_[env]);
   return ReachReward(distance_[env]);
 }
 

@@ -7,7 +7,7 @@ models: {example: model.pt}
 plugin_path: [build]
 plugins:
   - {name: wrist, library: wrist_roll, params: {index: 13}}
-  - {name: reflect_y, library: reflection}
+  - {name: reflect_y, preset: reflection}
 policies:
   base: {candidates: []}
   wrist: {candidates: [wrist]}

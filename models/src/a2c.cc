@@ -25,6 +25,7 @@
 #include <stdexcept>
 
 #include "symx/envs/seeding.h"
+#include "symx/envs/widowx_task.h"
 #include "symx/runtime/atomic_file.h"
 
 namespace symx {
@@ -165,32 +166,34 @@ void BackwardInto(const MlpViews& n, MlpViews& g, const at::Tensor& x, const at:
 struct A2CEnsemble::Impl {
   std::vector<uint64_t> seeds;
   A2CHyperParams hp;
-  WidowXReachOptions env_options;
+  std::shared_ptr<const Task> task;
+  int obs_dim = 0, act_dim = 0;                 // the task's sizes
+  std::vector<float> action_low, action_high;   // its action bounds (the env clips to them too)
   int M = 0;       // models
   int E = 0;       // envs per model
   int T = 0;       // steps per rollout
   int N = 0;       // samples per update per model (E * T)
   int P = 0;       // parameters per model
   MlpLayout actor, critic;
-  int log_std = 0;  // offset of log_std (kActDim numbers)
+  int log_std = 0;  // offset of log_std (act_dim numbers)
 
   at::Tensor params, grads, square_avg;  // [M, P]
   MlpViews pa, pc, ga, gc;               // views of params / grads
-  at::Tensor g_log_std;                  // [M, kActDim] view of grads
+  at::Tensor g_log_std;                  // [M, act_dim] view of grads
 
   // rollout buffers, rows ordered (step, env) per model
   at::Tensor X, H1a, H2a, MU, A, H1c, H2c, V;  // [M, N, *]
-  at::Tensor dMU, dV;                          // [M, N, kActDim], [M, N, 1]
+  at::Tensor dMU, dV;                          // [M, N, act_dim], [M, N, 1]
 
-  std::unique_ptr<WidowXReachBatch> env;  // M * E slots, model m owns [m*E, (m+1)*E)
+  std::unique_ptr<TaskBatch> env;  // M * E slots, model m owns [m*E, (m+1)*E)
   std::vector<NormalStream> noise;
   std::vector<RunningMeanStd> obs_rms, ret_rms;
   std::vector<double> ret;             // [M*E] discounted returns (VecNormalize.returns)
-  std::vector<float> cur_obs;          // [M*E*kObsDim] normalised _last_obs
-  std::vector<float> term_obs;         // [M*E*kObsDim] normalised terminal obs
+  std::vector<float> cur_obs;          // [M*E*obs_dim] normalised _last_obs
+  std::vector<float> term_obs;         // [M*E*obs_dim] normalised terminal obs
   std::vector<uint8_t> last_starts;    // [M*E] _last_episode_starts
   std::vector<uint64_t> next_episode;  // per model
-  std::vector<double> ep_return, ep_min_dist;  // [M*E] running episode
+  std::vector<double> ep_return;       // [M*E] running episode
   std::vector<std::vector<EpisodeRecord>> records;
 
   // per-update scratch
@@ -198,6 +201,7 @@ struct A2CEnsemble::Impl {
   std::vector<double> rewards, values, advantages, returns;  // [M][T][E]
   std::vector<uint8_t> starts;                                // [M][T][E]
   std::vector<uint8_t> dones;                                 // [M*E]
+  std::vector<uint8_t> truncated;                             // [M*E] done by the time limit
 
   int64_t update_count = 0;
 
@@ -206,15 +210,15 @@ struct A2CEnsemble::Impl {
   void NormalizeRows(int m, const float* raw, float* out, int rows) const {
     const RunningMeanStd& rms = obs_rms[m];
     for (int r = 0; r < rows; ++r) {
-      for (int k = 0; k < kObsDim; ++k) {
-        const double x = raw[r * kObsDim + k];
+      for (int k = 0; k < obs_dim; ++k) {
+        const double x = raw[r * obs_dim + k];
         if (!hp.normalize_obs) {
-          out[r * kObsDim + k] = static_cast<float>(x);
+          out[r * obs_dim + k] = static_cast<float>(x);
           continue;
         }
         double z = (x - rms.mean[k]) / std::sqrt(rms.var[k] + hp.norm_epsilon);
         z = std::clamp(z, -hp.clip_obs, hp.clip_obs);
-        out[r * kObsDim + k] = static_cast<float>(z);
+        out[r * obs_dim + k] = static_cast<float>(z);
       }
     }
   }
@@ -239,7 +243,7 @@ struct A2CEnsemble::Impl {
       orthogonal(actor.w1, actor.in, actor.hidden, hidden_gain);
       orthogonal(actor.w2, actor.hidden, actor.hidden, hidden_gain);
       orthogonal(actor.w3, actor.hidden, actor.out, 0.01);
-      for (int j = 0; j < kActDim; ++j) row[log_std + j] = static_cast<float>(hp.log_std_init);
+      for (int j = 0; j < act_dim; ++j) row[log_std + j] = static_cast<float>(hp.log_std_init);
       orthogonal(critic.w1, critic.in, critic.hidden, hidden_gain);
       orthogonal(critic.w2, critic.hidden, critic.hidden, hidden_gain);
       orthogonal(critic.w3, critic.hidden, critic.out, 1.0);
@@ -254,28 +258,25 @@ struct A2CEnsemble::Impl {
     }
     const float* obs = env->observations();
     for (int m = 0; m < M; ++m) {
-      const float* o = obs + Slot(m, 0) * kObsDim;
-      if (hp.normalize_obs) obs_rms[m].Update(o, E, kObsDim);
-      NormalizeRows(m, o, cur_obs.data() + Slot(m, 0) * kObsDim, E);
+      const float* o = obs + Slot(m, 0) * obs_dim;
+      if (hp.normalize_obs) obs_rms[m].Update(o, E, obs_dim);
+      NormalizeRows(m, o, cur_obs.data() + Slot(m, 0) * obs_dim, E);
     }
     std::fill(ret.begin(), ret.end(), 0.0);
     std::fill(last_starts.begin(), last_starts.end(), 1);
-    for (int s = 0; s < M * E; ++s) {
-      ep_return[s] = 0.0;
-      ep_min_dist[s] = 1e30;
-    }
+    for (int s = 0; s < M * E; ++s) ep_return[s] = 0.0;
   }
 
   at::Tensor ObsTensor(std::vector<float>& buffer) const {
-    return at::from_blob(buffer.data(), {M, E, kObsDim}, at::kFloat);
+    return at::from_blob(buffer.data(), {M, E, obs_dim}, at::kFloat);
   }
 
   void CollectAndTrain() {
     // std of the policy, fixed during the rollout
-    at::Tensor ls = params.narrow(1, log_std, kActDim).contiguous();
+    at::Tensor ls = params.narrow(1, log_std, act_dim).contiguous();
     const float* ls_data = ls.data_ptr<float>();
-    std::vector<float> stddev(M * kActDim);
-    for (int i = 0; i < M * kActDim; ++i) stddev[i] = std::exp(ls_data[i]);
+    std::vector<float> stddev(M * act_dim);
+    for (int i = 0; i < M * act_dim; ++i) stddev[i] = std::exp(ls_data[i]);
 
     float* Xd = X.data_ptr<float>();
     float* Ad = A.data_ptr<float>();
@@ -284,8 +285,8 @@ struct A2CEnsemble::Impl {
     for (int t = 0; t < T; ++t) {
       // _last_obs into the buffer, then one forward of actor and critic
       for (int m = 0; m < M; ++m) {
-        std::memcpy(Xd + (static_cast<size_t>(m) * N + t * E) * kObsDim,
-                    cur_obs.data() + Slot(m, 0) * kObsDim, sizeof(float) * E * kObsDim);
+        std::memcpy(Xd + (static_cast<size_t>(m) * N + t * E) * obs_dim,
+                    cur_obs.data() + Slot(m, 0) * obs_dim, sizeof(float) * E * obs_dim);
       }
       at::Tensor xt = X.narrow(1, t * E, E);
       at::Tensor h1a = H1a.narrow(1, t * E, E), h2a = H2a.narrow(1, t * E, E),
@@ -299,13 +300,13 @@ struct A2CEnsemble::Impl {
       for (int m = 0; m < M; ++m) {
         for (int e = 0; e < E; ++e) {
           const size_t row = static_cast<size_t>(m) * N + t * E + e;
-          float* a = Ad + row * kActDim;
-          const float* mean = MUd + row * kActDim;
-          float* clipped = env_actions.data() + Slot(m, e) * kActDim;
-          for (int j = 0; j < kActDim; ++j) {
-            a[j] = mean[j] + stddev[m * kActDim + j] * static_cast<float>(noise[m].Next());
+          float* a = Ad + row * act_dim;
+          const float* mean = MUd + row * act_dim;
+          float* clipped = env_actions.data() + Slot(m, e) * act_dim;
+          for (int j = 0; j < act_dim; ++j) {
+            a[j] = mean[j] + stddev[m * act_dim + j] * static_cast<float>(noise[m].Next());
             if (!std::isfinite(a[j])) Diverged(m, "a sampled action is not finite");
-            clipped[j] = std::clamp(a[j], kActionLow, kActionHigh);
+            clipped[j] = std::clamp(a[j], action_low[j], action_high[j]);
           }
         }
       }
@@ -318,15 +319,14 @@ struct A2CEnsemble::Impl {
         for (int e = 0; e < E; ++e) {
           const int s = Slot(m, e);
           ep_return[s] += raw_rewards[s];
-          ep_min_dist[s] = std::min(ep_min_dist[s], env->distance(s));
           dones[s] = env->done(s) ? 1 : 0;
           if (!dones[s]) continue;
-          if (!any_done) terminal_raw.assign(static_cast<size_t>(M) * E * kObsDim, 0.0f);
+          truncated[s] = env->truncated(s) ? 1 : 0;
+          if (!any_done) terminal_raw.assign(static_cast<size_t>(M) * E * obs_dim, 0.0f);
           any_done = true;
-          std::memcpy(terminal_raw.data() + s * kObsDim, env->observation(s), sizeof(float) * kObsDim);
-          records[m].push_back({static_cast<float>(ep_return[s]), static_cast<float>(ep_min_dist[s])});
+          std::memcpy(terminal_raw.data() + s * obs_dim, env->observations() + s * obs_dim, sizeof(float) * obs_dim);
+          records[m].push_back({static_cast<float>(ep_return[s]), env->Success(s)});
           ep_return[s] = 0.0;
-          ep_min_dist[s] = 1e30;
           env->ResetTraining(s, seeds[m], next_episode[m]++);
         }
       }
@@ -335,8 +335,8 @@ struct A2CEnsemble::Impl {
       const float* obs = env->observations();
       for (int m = 0; m < M; ++m) {
         const int s0 = Slot(m, 0);
-        if (hp.normalize_obs) obs_rms[m].Update(obs + s0 * kObsDim, E, kObsDim);
-        NormalizeRows(m, obs + s0 * kObsDim, cur_obs.data() + s0 * kObsDim, E);
+        if (hp.normalize_obs) obs_rms[m].Update(obs + s0 * obs_dim, E, obs_dim);
+        NormalizeRows(m, obs + s0 * obs_dim, cur_obs.data() + s0 * obs_dim, E);
         double* r = &ret[s0];
         if (hp.normalize_reward) {
           for (int e = 0; e < E; ++e) r[e] = r[e] * hp.gamma + raw_rewards[s0 + e];
@@ -348,19 +348,20 @@ struct A2CEnsemble::Impl {
           if (hp.normalize_reward) rn = std::clamp(rn / scale, -hp.clip_reward, hp.clip_reward);
           rewards[(static_cast<size_t>(m) * T + t) * E + e] = rn;
           if (dones[s0 + e]) {
-            NormalizeRows(m, terminal_raw.data() + (s0 + e) * kObsDim,
-                          term_obs.data() + (s0 + e) * kObsDim, 1);
+            NormalizeRows(m, terminal_raw.data() + (s0 + e) * obs_dim,
+                          term_obs.data() + (s0 + e) * obs_dim, 1);
             r[e] = 0.0;
           }
         }
       }
 
-      // time-limit truncation: r += gamma * V(terminal obs)
+      // time-limit truncation: r += gamma * V(terminal obs); a terminal state
+      // (the task says the episode ended for good) bootstraps nothing
       if (any_done) {
         at::Tensor vt = Forward(pc, ObsTensor(term_obs)).contiguous();
         const float* vtd = vt.data_ptr<float>();
         for (int s = 0; s < M * E; ++s) {
-          if (dones[s]) {
+          if (dones[s] && truncated[s]) {
             const int m = s / E, e = s % E;
             rewards[(static_cast<size_t>(m) * T + t) * E + e] += hp.gamma * vtd[s];
           }
@@ -406,12 +407,12 @@ struct A2CEnsemble::Impl {
     //   entropy: ent_coef * -(mean entropy)
     float* dmu = dMU.data_ptr<float>();
     float* dv = dV.data_ptr<float>();
-    std::vector<float> dls(static_cast<size_t>(M) * kActDim, 0.0f);
+    std::vector<float> dls(static_cast<size_t>(M) * act_dim, 0.0f);
     const double inv_n = 1.0 / N;
     for (int m = 0; m < M; ++m) {
-      double inv_var[kActDim], acc[kActDim];
-      for (int j = 0; j < kActDim; ++j) {
-        inv_var[j] = std::exp(-2.0 * static_cast<double>(ls_data[m * kActDim + j]));
+      std::vector<double> inv_var(act_dim), acc(act_dim);
+      for (int j = 0; j < act_dim; ++j) {
+        inv_var[j] = std::exp(-2.0 * static_cast<double>(ls_data[m * act_dim + j]));
         acc[j] = 0.0;
       }
       for (int t = 0; t < T; ++t) {
@@ -419,19 +420,19 @@ struct A2CEnsemble::Impl {
           const size_t row = static_cast<size_t>(m) * N + t * E + e;
           const size_t k = (static_cast<size_t>(m) * T + t) * E + e;
           const double adv = advantages[k];
-          for (int j = 0; j < kActDim; ++j) {
-            const double diff = static_cast<double>(Ad[row * kActDim + j]) - MUd[row * kActDim + j];
-            dmu[row * kActDim + j] = static_cast<float>(-adv * inv_n * diff * inv_var[j]);
+          for (int j = 0; j < act_dim; ++j) {
+            const double diff = static_cast<double>(Ad[row * act_dim + j]) - MUd[row * act_dim + j];
+            dmu[row * act_dim + j] = static_cast<float>(-adv * inv_n * diff * inv_var[j]);
             acc[j] += adv * (diff * diff * inv_var[j] - 1.0);
           }
           dv[row] = static_cast<float>(hp.vf_coef * 2.0 * inv_n * (Vd[row] - returns[k]));
         }
       }
-      for (int j = 0; j < kActDim; ++j) {
-        dls[m * kActDim + j] = static_cast<float>(-inv_n * acc[j] - hp.ent_coef);
+      for (int j = 0; j < act_dim; ++j) {
+        dls[m * act_dim + j] = static_cast<float>(-inv_n * acc[j] - hp.ent_coef);
       }
     }
-    g_log_std.copy_(at::from_blob(dls.data(), {M, kActDim}, at::kFloat));
+    g_log_std.copy_(at::from_blob(dls.data(), {M, act_dim}, at::kFloat));
     BackwardInto(pa, ga, X, H1a, H2a, dMU);
     BackwardInto(pc, gc, X, H1c, H2c, dV);
 
@@ -471,7 +472,11 @@ struct A2CEnsemble::Impl {
 
 A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
                          const WidowXReachOptions& env_options)
+    : A2CEnsemble(std::move(seeds), hp, std::make_shared<const WidowXReachTask>(env_options)) {}
+
+A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task)
     : impl_(std::make_unique<Impl>()) {
+  if (!task) throw std::invalid_argument("A2CEnsemble: no task");
   if (seeds.empty()) throw std::invalid_argument("A2CEnsemble: no seeds");
   if (hp.n_envs < 1 || hp.n_steps < 1 || hp.hidden < 1) {
     throw std::invalid_argument("A2CEnsemble: n_envs, n_steps and hidden must be >= 1");
@@ -483,14 +488,20 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
   Impl& s = *impl_;
   s.seeds = std::move(seeds);
   s.hp = hp;
-  s.env_options = env_options;
+  s.task = std::move(task);
+  const TaskSpec& spec = s.task->spec();
+  s.obs_dim = spec.obs_dim;
+  s.act_dim = spec.act_dim;
+  s.action_low = spec.action_low;
+  s.action_high = spec.action_high;
+  const int obs_dim = s.obs_dim, act_dim = s.act_dim;
   s.M = static_cast<int>(s.seeds.size());
   s.E = hp.n_envs;
   s.T = hp.n_steps;
   s.N = s.E * s.T;
-  s.actor = MlpLayout(kObsDim, hp.hidden, kActDim, 0);
+  s.actor = MlpLayout(obs_dim, hp.hidden, act_dim, 0);
   s.log_std = s.actor.end;
-  s.critic = MlpLayout(kObsDim, hp.hidden, 1, s.log_std + kActDim);
+  s.critic = MlpLayout(obs_dim, hp.hidden, 1, s.log_std + act_dim);
   s.P = s.critic.end;
 
   const auto f = at::TensorOptions().dtype(at::kFloat);
@@ -501,35 +512,34 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
   s.pc = MakeViews(s.params, s.critic);
   s.ga = MakeViews(s.grads, s.actor);
   s.gc = MakeViews(s.grads, s.critic);
-  s.g_log_std = s.grads.narrow(1, s.log_std, kActDim);
+  s.g_log_std = s.grads.narrow(1, s.log_std, act_dim);
   const int H = hp.hidden;
-  s.X = at::zeros({s.M, s.N, kObsDim}, f);
+  s.X = at::zeros({s.M, s.N, obs_dim}, f);
   s.H1a = at::zeros({s.M, s.N, H}, f);
   s.H2a = at::zeros({s.M, s.N, H}, f);
-  s.MU = at::zeros({s.M, s.N, kActDim}, f);
-  s.A = at::zeros({s.M, s.N, kActDim}, f);
+  s.MU = at::zeros({s.M, s.N, act_dim}, f);
+  s.A = at::zeros({s.M, s.N, act_dim}, f);
   s.H1c = at::zeros({s.M, s.N, H}, f);
   s.H2c = at::zeros({s.M, s.N, H}, f);
   s.V = at::zeros({s.M, s.N, 1}, f);
-  s.dMU = at::zeros({s.M, s.N, kActDim}, f);
+  s.dMU = at::zeros({s.M, s.N, act_dim}, f);
   s.dV = at::zeros({s.M, s.N, 1}, f);
 
   s.InitWeights();
 
-  s.env = std::make_unique<WidowXReachBatch>(s.M * s.E, env_options);
+  s.env = s.task->MakeBatch(s.M * s.E);
   for (int m = 0; m < s.M; ++m) s.noise.emplace_back(StreamSeed(s.seeds[m], 2));
-  s.obs_rms.assign(s.M, RunningMeanStd(kObsDim));
+  s.obs_rms.assign(s.M, RunningMeanStd(obs_dim));
   s.ret_rms.assign(s.M, RunningMeanStd(1));
   const size_t slots = static_cast<size_t>(s.M) * s.E;
   s.ret.assign(slots, 0.0);
-  s.cur_obs.assign(slots * kObsDim, 0.0f);
-  s.term_obs.assign(slots * kObsDim, 0.0f);
+  s.cur_obs.assign(slots * obs_dim, 0.0f);
+  s.term_obs.assign(slots * obs_dim, 0.0f);
   s.last_starts.assign(slots, 1);
   s.next_episode.assign(s.M, 0);
   s.ep_return.assign(slots, 0.0);
-  s.ep_min_dist.assign(slots, 1e30);
   s.records.resize(s.M);
-  s.env_actions.assign(slots * kActDim, 0.0f);
+  s.env_actions.assign(slots * act_dim, 0.0f);
   s.raw_rewards.assign(slots, 0.0f);
   s.rewards.assign(slots * s.T, 0.0);
   s.values.assign(slots * s.T, 0.0);
@@ -537,6 +547,7 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
   s.returns.assign(slots * s.T, 0.0);
   s.starts.assign(slots * s.T, 0);
   s.dones.assign(slots, 0);
+  s.truncated.assign(slots, 0);
   s.ResetAllEnvs();
 }
 
@@ -558,7 +569,7 @@ uint64_t A2CEnsemble::seed(int model) const {
   return impl_->seeds[model];
 }
 const A2CHyperParams& A2CEnsemble::hyperparams() const { return impl_->hp; }
-const WidowXReachOptions& A2CEnsemble::env_options() const { return impl_->env_options; }
+const Task& A2CEnsemble::task() const { return *impl_->task; }
 int64_t A2CEnsemble::steps_per_model() const { return impl_->update_count * impl_->N; }
 int64_t A2CEnsemble::updates() const { return impl_->update_count; }
 int A2CEnsemble::num_parameters() const { return impl_->P; }
@@ -570,7 +581,7 @@ const std::vector<EpisodeRecord>& A2CEnsemble::episodes(int model) const {
 
 std::vector<float> A2CEnsemble::NormalizeObs(int model, const float* raw_obs, int rows) const {
   impl_->CheckModel(model);
-  std::vector<float> out(static_cast<size_t>(rows) * kObsDim);
+  std::vector<float> out(static_cast<size_t>(rows) * impl_->obs_dim);
   impl_->NormalizeRows(model, raw_obs, out.data(), rows);
   return out;
 }
@@ -581,7 +592,7 @@ namespace {
 std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, const float* obs, int rows,
                                int cols) {
   c10::InferenceMode guard;
-  at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, kObsDim}, at::kFloat);
+  at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, net.in}, at::kFloat);
   at::Tensor y = Forward(MakeViews(model_row, net), x).contiguous();
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + static_cast<size_t>(rows) * cols);
 }
@@ -595,7 +606,7 @@ std::vector<float> A2CEnsemble::ValueNormalized(int model, const float* obs, int
 
 std::vector<float> A2CEnsemble::ActMeanNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  return ForwardRows(impl_->ModelRow(model), impl_->actor, obs, rows, kActDim);
+  return ForwardRows(impl_->ModelRow(model), impl_->actor, obs, rows, impl_->act_dim);
 }
 
 std::vector<float> A2CEnsemble::Value(int model, const float* raw_obs, int rows) const {
@@ -622,41 +633,39 @@ std::vector<double> A2CEnsemble::ObsStatistics(int model) const {
   return out;
 }
 
-std::vector<double> A2CEnsemble::Evaluate(int episodes, double radius,
-                                          std::vector<double>* mean_return) const {
+std::vector<double> A2CEnsemble::Evaluate(int episodes, std::vector<double>* mean_return) const {
   const Impl& s = *impl_;
   std::vector<double> success(s.M, 0.0);
   if (mean_return) mean_return->assign(s.M, 0.0);
   if (episodes <= 0) return success;
   c10::InferenceMode guard;
-  const int B = episodes;
-  WidowXReachBatch env(s.M * B, s.env_options);
+  const int B = episodes, obs_dim = s.obs_dim, act_dim = s.act_dim;
+  const std::unique_ptr<TaskBatch> env = s.task->MakeBatch(s.M * B);
   s.CheckFinite();
   for (int m = 0; m < s.M; ++m) {
-    for (int k = 0; k < B; ++k) env.ResetTraining(m * B + k, s.seeds[m], kEvalEpisodeBase + k);
+    for (int k = 0; k < B; ++k) env->ResetTraining(m * B + k, s.seeds[m], kEvalEpisodeBase + k);
   }
-  std::vector<float> x(static_cast<size_t>(s.M) * B * kObsDim), actions(static_cast<size_t>(s.M) * B * kActDim),
+  std::vector<float> x(static_cast<size_t>(s.M) * B * obs_dim), actions(static_cast<size_t>(s.M) * B * act_dim),
       rewards(static_cast<size_t>(s.M) * B);
-  std::vector<double> min_dist(static_cast<size_t>(s.M) * B, 1e30), ret(static_cast<size_t>(s.M) * B, 0.0);
-  at::Tensor xt = at::from_blob(x.data(), {s.M, B, kObsDim}, at::kFloat);
-  while (!env.done(0)) {
+  std::vector<double> ret(static_cast<size_t>(s.M) * B, 0.0);
+  at::Tensor xt = at::from_blob(x.data(), {s.M, B, obs_dim}, at::kFloat);
+  while (!env->done(0)) {
     for (int m = 0; m < s.M; ++m) {
-      s.NormalizeRows(m, env.observations() + m * B * kObsDim, x.data() + m * B * kObsDim, B);
+      s.NormalizeRows(m, env->observations() + m * B * obs_dim, x.data() + m * B * obs_dim, B);
     }
     at::Tensor mu = Forward(s.pa, xt).contiguous();
     const float* mud = mu.data_ptr<float>();
-    for (size_t i = 0; i < actions.size(); ++i) actions[i] = std::clamp(mud[i], kActionLow, kActionHigh);
-    env.Step(actions.data(), rewards.data());
-    for (int i = 0; i < s.M * B; ++i) {
-      min_dist[i] = std::min(min_dist[i], env.distance(i));
-      ret[i] += rewards[i];
+    for (size_t i = 0; i < actions.size(); ++i) {
+      actions[i] = std::clamp(mud[i], s.action_low[i % act_dim], s.action_high[i % act_dim]);
     }
+    env->Step(actions.data(), rewards.data());
+    for (int i = 0; i < s.M * B; ++i) ret[i] += rewards[i];
   }
   for (int m = 0; m < s.M; ++m) {
     int hits = 0;
     double total = 0.0;
     for (int k = 0; k < B; ++k) {
-      hits += min_dist[m * B + k] <= radius ? 1 : 0;
+      hits += env->Success(m * B + k) ? 1 : 0;  // the task's definition, as symx run counts it
       total += ret[m * B + k];
     }
     success[m] = static_cast<double>(hits) / B;
@@ -675,9 +684,10 @@ void A2CEnsemble::Export(int model, const std::string& path) const {
     return rows == 1 ? t.view({cols}) : t.view({rows, cols});
   };
   std::vector<double> stats = ObsStatistics(model);
-  at::Tensor mean = at::from_blob(stats.data(), {kObsDim}, at::kDouble).clone();
-  at::Tensor var = at::from_blob(stats.data() + kObsDim, {kObsDim}, at::kDouble).clone();
-  at::Tensor log_std = piece(s.log_std, 1, kActDim);
+  const int obs_dim = s.obs_dim, act_dim = s.act_dim;
+  at::Tensor mean = at::from_blob(stats.data(), {obs_dim}, at::kDouble).clone();
+  at::Tensor var = at::from_blob(stats.data() + obs_dim, {obs_dim}, at::kDouble).clone();
+  at::Tensor log_std = piece(s.log_std, 1, act_dim);
   std::string text;
   {
     // a module built outside InferenceMode, so that it holds ordinary tensors

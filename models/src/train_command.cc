@@ -19,6 +19,7 @@
 #include <limits>
 #include <mutex>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
@@ -30,6 +31,9 @@
 #include "symx/runtime/paths.h"
 #include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
+#include "symx/envs/task_registry.h"
+#include "symx/envs/widowx_task.h"
+#include "symx/runtime/task_config.h"
 #include "symx/runtime/yaml_reader.h"
 
 namespace fs = std::filesystem;
@@ -39,8 +43,7 @@ namespace {
 
 struct TrainConfig {
   std::string file;
-  StartMode start = StartMode::kFixed;
-  double base_low = -3.141592653589793, base_high = 3.141592653589793;
+  std::shared_ptr<const Task> task;  // `task:` and its own keys (runtime/task_config.h)
   std::vector<uint64_t> seeds;
   int64_t steps = 3000000;
   int ensemble = 50;
@@ -52,10 +55,10 @@ struct TrainConfig {
   A2CHyperParams hp;
 };
 
-const std::vector<std::string> kRootKeys = {"task",   "start",   "base_range", "seeds",
-                                            "steps",  "ensemble", "threads",   "output",
-                                            "log",    "eval_episodes", "overwrite",
-                                            "hyperparameters"};
+// beside `task:` and the task's own keys
+const std::vector<std::string> kRootKeys = {"seeds",  "steps",         "ensemble",  "threads",
+                                            "output", "log",           "eval_episodes",
+                                            "overwrite", "hyperparameters"};
 const std::vector<std::string> kHyperKeys = {
     "n_envs",        "n_steps",   "learning_rate", "gamma",         "gae_lambda",
     "vf_coef",       "ent_coef",  "max_grad_norm", "rms_alpha",     "rms_eps",
@@ -81,31 +84,9 @@ TrainConfig ParseConfig(const std::string& path) {
   const YamlDocument doc = YamlDocument::Load(path);
   const YamlValue root = doc.root();
   if (!root.IsMap()) root.Fail("expected a map of training settings");
-  const YamlMap map(root, kRootKeys);
-
-  const YamlValue task = map.Child("task");
-  if (task.As<std::string>() != "widowx_reach") {
-    task.Fail("expected 'widowx_reach' (the only task), got '" + task.As<std::string>() + "'");
-  }
-  const YamlValue start = map.Child("start");
-  try {
-    c.start = ParseStartMode(start.As<std::string>());
-  } catch (const std::invalid_argument&) {
-    start.Fail("expected 'fixed' or 'random_base', got '" + start.As<std::string>() + "'");
-  }
-  if (auto range = map.Find("base_range")) {
-    const std::vector<double> r = range->AsList<double>();
-    if (r.size() != 2 || !(r[0] < r[1])) {
-      range->Fail("expected [low, high] with low < high (radians)");
-    }
-    // q1 starts inside the joint limit (a huge range overflows into NaN states)
-    if (r[0] < -kJointLimit || r[1] > kJointLimit) {
-      range->Fail(fmt::format("expected a q1 range within the joint limit [-3.2, 3.2] rad, got [{}, {}]",
-                              r[0], r[1]));
-    }
-    c.base_low = r[0];
-    c.base_high = r[1];
-  }
+  const YamlMap map(root, TaskSectionKeys(root, kRootKeys));
+  map.Child("task");  // required here: a model is trained for one named task
+  c.task = ReadTaskSection(map);
 
   const YamlValue seeds = map.Child("seeds");
   if (seeds.IsMap()) {
@@ -198,9 +179,30 @@ TrainConfig ParseConfig(const std::string& path) {
   return c;
 }
 
+// The task's options as sidecar lines: `  "start": "fixed",` and list options
+// as number arrays (`  "base_range": [-3.14, 3.14],`).
+std::string TaskOptionsJson(const Task& task) {
+  std::string out;
+  const TaskEntry* entry = FindTask(task.spec().name);
+  for (const auto& [key, value] : task.Options()) {
+    bool list = false;
+    for (const auto& o : entry->options) list = list || (o.key == key && o.list);
+    std::string json = JsonString(value);
+    if (list) {
+      std::istringstream in(value);
+      json = "[";
+      for (std::string item; in >> item;) json += (json.size() > 1 ? ", " : "") + item;
+      json += "]";
+    }
+    out += "  " + JsonString(key) + ": " + json + ",\n";
+  }
+  return out;
+}
+
 std::string ModelStem(uint64_t seed) { return fmt::format("a2c_seed{:03d}", seed); }
 
-std::string HyperJson(const A2CHyperParams& p) {
+// low, high: the task's action bounds (one pair for every component)
+std::string HyperJson(const A2CHyperParams& p, float low, float high) {
   return fmt::format(
       "{{\"algorithm\": \"A2C\", \"n_envs\": {}, \"n_steps\": {}, \"learning_rate\": {}, "
       "\"lr_schedule\": \"constant\", \"gamma\": {}, \"gae_lambda\": {}, \"vf_coef\": {}, "
@@ -212,17 +214,27 @@ std::string HyperJson(const A2CHyperParams& p) {
       p.n_envs, p.n_steps, p.learning_rate, p.gamma, p.gae_lambda, p.vf_coef, p.ent_coef,
       p.max_grad_norm, p.rms_alpha, p.rms_eps, p.hidden, p.hidden, p.hidden, p.hidden,
       p.log_std_init, p.normalize_obs, p.normalize_reward, p.clip_obs, p.clip_reward,
-      p.norm_epsilon, kActionLow, kActionHigh);
+      p.norm_epsilon, low, high);
 }
 
 // What must match for an existing model to count as done (resume): a hash of
 // the settings that change what a seed trains into.
 std::string RunKey(const TrainConfig& c, int64_t steps) {
-  const std::string key = fmt::format(
-      "{}|{}|{}|{}|{}|{}", kTrainerVersion, StartModeName(c.start),
-      c.start == StartMode::kRandomBase ? fmt::format("{},{}", c.base_low, c.base_high)
-                                        : std::string("-"),
-      steps, c.eval_episodes, HyperJson(c.hp));
+  const Task& task = *c.task;
+  std::string task_key;
+  if (const auto* widowx = dynamic_cast<const WidowXReachTask*>(&task)) {
+    // the key of trainer 2.0.0 before tasks were a registry, so that its models still count as done
+    const WidowXReachOptions& o = widowx->options();
+    task_key = fmt::format("{}|{}", StartModeName(o.start),
+                           o.start == StartMode::kRandomBase ? fmt::format("{},{}", o.base_low, o.base_high)
+                                                             : std::string("-"));
+  } else {
+    task_key = "task=" + task.spec().name;
+    for (const auto& [k, v] : task.Options()) task_key += "," + k + "=" + v;
+  }
+  const TaskSpec& spec = task.spec();
+  const std::string key = fmt::format("{}|{}|{}|{}|{}", kTrainerVersion, task_key, steps, c.eval_episodes,
+                                      HyperJson(c.hp, spec.action_low[0], spec.action_high[0]));
   return Fnv1aHex(key);
 }
 
@@ -230,7 +242,7 @@ double WindowSuccess(const std::vector<EpisodeRecord>& eps, size_t end, size_t w
   const size_t begin = end > window ? end - window : 0;
   if (end == begin) return 0.0;
   size_t hits = 0;
-  for (size_t i = begin; i < end; ++i) hits += eps[i].min_distance <= kSuccessRadius ? 1 : 0;
+  for (size_t i = begin; i < end; ++i) hits += eps[i].success ? 1 : 0;
   return static_cast<double>(hits) / static_cast<double>(end - begin);
 }
 
@@ -356,10 +368,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
     if (!ch.seeds.empty()) chunks.push_back(std::move(ch));
   }
 
-  WidowXReachOptions env_options;
-  env_options.start = c.start;
-  env_options.base_low = c.base_low;
-  env_options.base_high = c.base_high;
+  const TaskSpec& spec = c.task->spec();
 
   std::atomic<int64_t> model_updates_done{0};
   const int64_t model_updates_total = updates * static_cast<int64_t>(todo.size());
@@ -380,7 +389,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
           chunk = chunks[next_chunk++];
         }
         const auto start = std::chrono::steady_clock::now();
-        A2CEnsemble ens(chunk.seeds, c.hp, env_options);
+        A2CEnsemble ens(chunk.seeds, c.hp, c.task);
         const int64_t m = ens.num_models();
         int64_t reported = 0;
         ens.Train(updates, [&](int64_t done) {
@@ -394,7 +403,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
         const double wall =
             std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
         std::vector<double> eval_return;
-        const std::vector<double> eval = ens.Evaluate(c.eval_episodes, kSuccessRadius, &eval_return);
+        const std::vector<double> eval = ens.Evaluate(c.eval_episodes, &eval_return);
         for (int i = 0; i < ens.num_models(); ++i) {
           const uint64_t seed = ens.seed(i);
           const fs::path base = fs::path(c.output) / ModelStem(seed);
@@ -402,23 +411,23 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
           const double train_success = WindowSuccess(eps, eps.size(), kLogWindow);
           const double train_return = WindowReturn(eps, eps.size(), kLogWindow);
           if (c.log) {
-            WriteFileAtomically(base.string() + ".csv", TrainingLogCsv(eps, kEpisodeSteps));
+            WriteFileAtomically(base.string() + ".csv", TrainingLogCsv(eps, spec.episode_steps));
           }
           ens.Export(i, base.string() + ".pt");
           const std::string json = fmt::format(
               "{{\n  \"format\": \"symx-actor-critic\",\n  \"file\": \"{}.pt\",\n  \"obs_dim\": {},\n"
-              "  \"act_dim\": {},\n  \"seed\": {},\n  \"task\": \"widowx_reach\",\n  \"start\": \"{}\",\n"
-              "  \"base_range\": [{}, {}],\n  \"steps\": {},\n  \"episodes\": {},\n"
+              "  \"act_dim\": {},\n  \"seed\": {},\n  \"task\": \"{}\",\n{}"
+              "  \"steps\": {},\n  \"episodes\": {},\n"
               "  \"train_success_50mm_last100\": {:.4f},\n  \"train_mean_return_last100\": {:.4f},\n"
               "  \"eval_episodes\": {},\n  \"eval_success_50mm\": {:.4f},\n  \"eval_mean_return\": {:.4f},\n"
-              "  \"eval_policy\": \"deterministic (policy mean, clipped to [-2, 2]); episodes from index {} of the seed's training stream, never trained on\",\n"
+              "  \"eval_policy\": \"deterministic (policy mean, clipped to the action bounds); episodes from index {} of the seed's training stream, never trained on\",\n"
               "  \"hyperparameters\": {},\n  \"trainer\": \"{}\",\n  \"trainer_version\": \"{}\",\n"
               "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"config\": {},\n"
               "  \"run_key\": {}\n}}\n",
-              ModelStem(seed), kObsDim, kActDim, seed, StartModeName(c.start), c.base_low,
-              c.base_high, ens.steps_per_model(), eps.size(), train_success, train_return,
+              ModelStem(seed), spec.obs_dim, spec.act_dim, seed, spec.name, TaskOptionsJson(*c.task),
+              ens.steps_per_model(), eps.size(), train_success, train_return,
               c.eval_episodes, eval[i], eval_return[i], A2CEnsemble::kEvalEpisodeBase,
-              HyperJson(c.hp), "symx_train (LibTorch A2C, batched ensemble)", kTrainerVersion,
+              HyperJson(c.hp, spec.action_low[0], spec.action_high[0]), "symx_train (LibTorch A2C, batched ensemble)", kTrainerVersion,
               ens.num_models(), wall, JsonString(ConfigForSidecar(c)),
               JsonString(run_key));
           WriteFileAtomically(base.string() + ".json", json);

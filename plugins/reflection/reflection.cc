@@ -1,7 +1,9 @@
 // The paper's reflection about the xz-plane, as a plugin: negates chosen
 // observation indices, and chosen action indices on the way back.
-// Defaults are the paper's: observation 1, 4, 7 (the y of the three vectors)
-// and 9 (q1); action 0. The full mirror adds observation 13 and action 4 (q5).
+// Both index lists are required: the layout is the task's. widowx_reach's
+// presets (envs/src/widowx_task.cc) hold the paper's: observation 1, 4, 7 (the
+// y of the three vectors) and 9 (q1), action 0 (`preset: reflection`); the
+// full mirror adds observation 13 and action 4 (q5).
 #include <vector>
 
 #include "symx/plugin_sdk.h"
@@ -19,8 +21,8 @@ class Reflection {
 
   Reflection(const symx::sdk::Params& params, int obs_dim, int act_dim)
       : obs_sign_(obs_dim, 1.0f), act_sign_(act_dim, 1.0f) {
-    const std::vector<int> obs = params.GetInts("obs_negate", {1, 4, 7, 9});
-    const std::vector<int> act = params.GetInts("action_negate", {0});
+    const std::vector<int> obs = params.RequireInts("obs_negate");
+    const std::vector<int> act = params.RequireInts("action_negate");
     symx::sdk::CheckIndices("obs_negate", obs, obs_dim);
     symx::sdk::CheckIndices("action_negate", act, act_dim);
     for (int i : obs) obs_sign_[i] = -1.0f;

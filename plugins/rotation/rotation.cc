@@ -1,5 +1,7 @@
-// The paper's rotation about z, as a plugin. By default the angle is the
-// state's own base angle: theta = obs[angle_index] (q1), every xyz vector is
+// The paper's rotation about z, as a plugin. vectors (start indices of xyz
+// vectors) and angle_index are required: the layout is the task's
+// (widowx_reach's `preset: rotation`: vectors 0 3 6, angle_index 9). By
+// default the angle is the state's own base angle: theta = obs[angle_index] (q1), every xyz vector is
 // rotated by -theta and q1 becomes 0. With angle_deg the rotation is by a
 // fixed angle phi instead (vectors rotated by phi, q1 -> wrap(q1 + phi)), so
 // one library yields several alternatives (90, 180, 270 degrees...). Actions
@@ -25,8 +27,8 @@ class Rotation {
   static constexpr const char* kParams[] = {"vectors", "angle_index", "angle_deg", nullptr};
 
   Rotation(const symx::sdk::Params& params, int obs_dim, int)
-      : vectors_(params.GetInts("vectors", {0, 3, 6})),
-        angle_index_(params.GetInt("angle_index", 9)),
+      : vectors_(params.RequireInts("vectors")),
+        angle_index_(params.RequireInt("angle_index")),
         fixed_(params.Has("angle_deg")),
         phi_(params.GetDouble("angle_deg", 0.0) * kPi / 180.0) {
     symx::sdk::CheckIndices("angle_index", {angle_index_}, obs_dim);

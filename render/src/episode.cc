@@ -29,16 +29,26 @@ std::vector<float> ViewOf(const Candidate& candidate, const float* obs) {
 
 }  // namespace
 
+const WidowXReachOptions& WidowXOptionsOf(const EnvConfig& env) {
+  const auto* widowx = dynamic_cast<const WidowXReachTask*>(env.task.get());
+  if (widowx == nullptr) {
+    throw std::runtime_error("symx render draws the widowx_reach arm only; task '" + env.task->spec().name +
+                             "' has no renderer yet");
+  }
+  return widowx->options();
+}
+
 RecordedEpisode RecordEpisode(const ActorCriticModel& model, SymmetryPolicy& policy, const EnvConfig& env,
                               int episode) {
   RecordedEpisode out;
   out.policy = policy.name();
-  WidowXReachBatch sim(1, env.options);
-  WidowXReachBatch ghost_sim(1, env.options);  // realises the winning view's state
+  const WidowXReachOptions& options = WidowXOptionsOf(env);
+  WidowXReachBatch sim(1, options);
+  WidowXReachBatch ghost_sim(1, options);  // realises the winning view's state
   sim.Reset(0, env.seed, static_cast<uint64_t>(episode));
   out.min_distance = std::numeric_limits<double>::infinity();
   std::vector<float> action(kActDim);
-  const int steps = env.options.episode_steps;
+  const int steps = options.episode_steps;
   for (int t = 0; t <= steps; ++t) {
     EpisodeFrame frame;
     frame.step = t;

@@ -107,6 +107,7 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
   }
   std::vector<const PolicyConfig*> policies;
   for (const auto& name : options.policies) policies.push_back(&FindPolicy(config, name));
+  WidowXOptionsOf(config.env);  // the arm renderer only: refuse other tasks before loading anything
   const std::string model_file = ResolveModel(config, options.model);
   const auto model = ActorCriticModel::Load(model_file, kObsDim, kActDim);
   const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
@@ -118,7 +119,7 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
     episodes.push_back(RecordEpisode(*model, policy, config.env, options.episode));
   }
 
-  const auto widowx = WidowXModel::Load(config.env.options.mjcf_path);
+  const auto widowx = WidowXModel::Load(WidowXOptionsOf(config.env).mjcf_path);
   OffscreenRenderer renderer(widowx, options.width, options.height, options.camera);
   const bool show = options.progress && ::isatty(STDERR_FILENO);
   const int frames = static_cast<int>(episodes[0].frames.size());

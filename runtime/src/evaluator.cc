@@ -4,7 +4,6 @@
 #include <cmath>
 #include <limits>
 
-#include "symx/envs/widowx_reach.h"
 
 namespace symx {
 namespace {
@@ -28,8 +27,11 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
   // only the value mode has one view that chose each action; the average modes record no wins
   const bool has_winner = policy.mode() == ChooseMode::kValue;
   std::vector<EpisodeResult> results(total);
-  WidowXReachBatch sim(batch, env.options);
-  std::vector<float> actions(static_cast<std::size_t>(batch) * kActDim), rewards(batch);
+  const TaskSpec& spec = env.task->spec();
+  const int act_dim = spec.act_dim;
+  const std::unique_ptr<TaskBatch> owned = env.task->MakeBatch(batch);
+  TaskBatch& sim = *owned;
+  std::vector<float> actions(static_cast<std::size_t>(batch) * act_dim), rewards(batch);
   std::vector<StepChoice> choices(batch);
 
   for (int first = 0; first < total; first += batch) {
@@ -41,9 +43,8 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       r.episode = first + i;
       r.seed = env.seed;
       r.wins.assign(has_winner ? K1 : 0, 0);
-      r.min_distance = std::numeric_limits<double>::infinity();  // distances after steps count
     }
-    for (int t = 0; t < env.options.episode_steps; ++t) {
+    for (int t = 0; t < spec.episode_steps; ++t) {
       if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Interrupted();
       try {
         policy.Act(model, sim.observations(), batch, actions.data(), choices.data());
@@ -52,18 +53,17 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       } catch (const std::exception& e) {
         throw std::runtime_error(Where(policy, first, first + n - 1, t) + ": " + e.what());
       }
-      for (int i = 0; i < n * kActDim; ++i) {
+      for (int i = 0; i < n * act_dim; ++i) {
         if (!std::isfinite(actions[i])) {  // the model and plugins check theirs; this is the last guard
-          throw std::runtime_error(Where(policy, first + i / kActDim, first + i / kActDim, t) + ": model " +
+          throw std::runtime_error(Where(policy, first + i / act_dim, first + i / act_dim, t) + ": model " +
                                    model.path() + ": the action is NaN or Inf at index " +
-                                   std::to_string(i % kActDim));
+                                   std::to_string(i % act_dim));
         }
       }
       sim.Step(actions.data(), rewards.data());
       for (int i = 0; i < n; ++i) {
         EpisodeResult& r = results[first + i];
         r.episode_return += rewards[i];
-        r.min_distance = std::min(r.min_distance, sim.distance(i));
         if (has_winner) {
           r.wins[choices[i].winner] += 1;
           r.mean_value_gap += choices[i].value_gap;
@@ -73,9 +73,10 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
     }
     for (int i = 0; i < n; ++i) {
       EpisodeResult& r = results[first + i];
-      r.final_distance = sim.distance(i);
-      r.success = r.min_distance <= kSuccessRadius;
-      r.mean_value_gap = has_winner ? r.mean_value_gap / env.options.episode_steps
+      r.metrics.resize(spec.metrics.size());
+      sim.Metrics(i, r.metrics.data());
+      r.success = sim.Success(i);
+      r.mean_value_gap = has_winner ? r.mean_value_gap / spec.episode_steps
                                     : std::numeric_limits<double>::quiet_NaN();
     }
   }

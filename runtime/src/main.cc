@@ -113,6 +113,8 @@ int main(int argc, char** argv) {
   auto* plugins = app.add_subcommand("plugins", "list plugin libraries found (and those a config declares)");
   plugins->add_option("config", plugins_config, "run config (YAML)");
 
+  auto* tasks = app.add_subcommand("tasks", "list the tasks, their config keys and plugin presets");
+
   std::string verify_config, verify_only;
   symx::VerifyOptions verify_options;
   auto* verify = app.add_subcommand("verify", "check that declared plugins are symmetries of the environment");
@@ -157,7 +159,7 @@ int main(int argc, char** argv) {
 
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
-  std::vector<std::string> names = {"run", "verify", "plugins", "train", "render"};  // workflow order
+  std::vector<std::string> names = {"run", "verify", "plugins", "tasks", "train", "render"};  // workflow order
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
     if (std::find(names.begin(), names.end(), sub->get_name()) == names.end()) names.push_back(sub->get_name());
   }
@@ -224,6 +226,7 @@ int main(int argc, char** argv) {
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);
   if (*plugins) return symx::PluginsCommand(plugins_config);
+  if (*tasks) return symx::TasksCommand();
   if (*train) {
     symx::UseSingleThreadedTorch();
     return symx::RunTrainCommand(train_config, !train_no_progress);

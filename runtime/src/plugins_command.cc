@@ -3,7 +3,6 @@
 #include <filesystem>
 #include <map>
 
-#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/plugin_checks.h"
 #include "symx/runtime/plugin_loader.h"
@@ -78,7 +77,7 @@ int PluginsCommand(const std::string& config_path) {
     }
     if (failures) std::printf("  (%d librar%s found but unusable, see above)\n", failures, failures == 1 ? "y" : "ies");
     if (!config_path.empty()) {
-      const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
+      const SymmetrySet set = SymmetrySet::Load(config, config.env.task->spec().obs_dim, config.env.task->spec().act_dim);
       std::printf("declared in %s:\n", config_path.c_str());
       for (const auto& p : config.plugins) {
         std::string params;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cstring>
+#include <stdexcept>
+#include <string>
 
 namespace symx {
 
@@ -26,7 +28,17 @@ bool ParseChooseMode(const std::string& name, ChooseMode* mode) {
 
 SymmetryPolicy::SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim,
                                int act_dim, float action_low, float action_high)
-    : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim), action_low_(action_low), action_high_(action_high) {
+    : SymmetryPolicy(std::move(candidates), mode, obs_dim, act_dim,
+                     std::vector<float>(std::max(act_dim, 0), action_low),
+                     std::vector<float>(std::max(act_dim, 0), action_high)) {}
+
+SymmetryPolicy::SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim,
+                               int act_dim, std::vector<float> action_low, std::vector<float> action_high)
+    : mode_(mode), obs_dim_(obs_dim), act_dim_(act_dim), action_low_(std::move(action_low)),
+      action_high_(std::move(action_high)) {
+  if (static_cast<int>(action_low_.size()) != act_dim || static_cast<int>(action_high_.size()) != act_dim) {
+    throw std::invalid_argument("SymmetryPolicy: expected " + std::to_string(act_dim) + " action bounds");
+  }
   candidates_.push_back({"identity", {}});
   for (auto& c : candidates) candidates_.push_back(std::move(c));
   stages_.resize(candidates_.size());
@@ -146,7 +158,10 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
 }
 
 void SymmetryPolicy::Clip(float* values, std::size_t n) const {
-  for (std::size_t i = 0; i < n; ++i) values[i] = std::clamp(values[i], action_low_, action_high_);  // NaN stays
+  // n is a whole number of rows of act_dim components
+  for (std::size_t i = 0; i < n; i += act_dim_) {
+    for (int j = 0; j < act_dim_; ++j) values[i + j] = std::clamp(values[i + j], action_low_[j], action_high_[j]);  // NaN stays
+  }
 }
 
 }  // namespace symx

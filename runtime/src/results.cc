@@ -68,18 +68,23 @@ void MeanStd(const std::vector<double>& v, double* mean, double* stddev) {
   *stddev = std::sqrt(s / std::max<std::size_t>(v.size(), 1));
 }
 
-constexpr const char* kEpisodeHeader =
-    "model_set,model,policy,episode,seed,return,min_distance,final_distance,success,wins,"
-    "mean_value_gap";
+// The columns: fixed ones around the task's metrics (widowx_reach: min_distance, final_distance).
+std::string EpisodeHeader(const std::vector<std::string>& metric_names) {
+  std::string out = "model_set,model,policy,episode,seed,return,";
+  for (const auto& m : metric_names) out += m + ",";
+  return out + "success,wins,mean_value_gap";
+}
 
 // `digits`: 9 for episodes.csv, 17 for job files (exact: a resumed run reproduces every output)
 std::string EpisodeRow(const JobResult& job, const EpisodeResult& e, int digits) {
   const std::string format = "%." + std::to_string(digits) + "g";
   const char* f = format.c_str();
   const std::string gap = std::isnan(e.mean_value_gap) ? "" : Fmt(f, e.mean_value_gap);
-  return CsvRow({job.model_set, job.model_file, job.policy, std::to_string(e.episode), std::to_string(e.seed),
-                 Fmt(f, e.episode_return), Fmt(f, e.min_distance), Fmt(f, e.final_distance),
-                 e.success ? "1" : "0", WinsText(job, e), gap});
+  std::vector<std::string> fields = {job.model_set, job.model_file, job.policy, std::to_string(e.episode),
+                                     std::to_string(e.seed), Fmt(f, e.episode_return)};
+  for (double m : e.metrics) fields.push_back(Fmt(f, m));
+  fields.insert(fields.end(), {e.success ? "1" : "0", WinsText(job, e), gap});
+  return CsvRow(fields);
 }
 
 }  // namespace
@@ -90,25 +95,28 @@ std::string JobFileName(const JobResult& job) {
 }
 
 std::string JobCsv(const JobResult& job, const std::string& fingerprint) {
-  std::string out = "# fingerprint: " + fingerprint + "\n" + kEpisodeHeader + "\n";
+  std::string out = "# fingerprint: " + fingerprint + "\n" + EpisodeHeader(job.metric_names) + "\n";
   for (const auto& e : job.episodes) out += EpisodeRow(job, e, 17) + "\n";
   return out;
 }
 
-std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint) {
+std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint,
+                                    const std::vector<std::string>& metric_names) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::string line;
   if (!std::getline(in, line) || line != "# fingerprint: " + fingerprint) return std::nullopt;
-  if (!std::getline(in, line) || line != kEpisodeHeader) return std::nullopt;
+  if (!std::getline(in, line) || line != EpisodeHeader(metric_names)) return std::nullopt;
+  const std::size_t metrics = metric_names.size(), columns = 9 + metrics;
   std::stringstream rest;
   rest << in.rdbuf();
   const auto rows = ParseCsv(rest.str());
   if (!rows) return std::nullopt;
   JobResult job;
+  job.metric_names = metric_names;
   try {
     for (const auto& f : *rows) {
-      if (f.size() != 11) return std::nullopt;
+      if (f.size() != columns) return std::nullopt;
       job.model_set = f[0];
       job.model_file = f[1];
       job.policy = f[2];
@@ -116,12 +124,12 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
       e.episode = std::stoi(f[3]);
       e.seed = std::stoull(f[4]);
       e.episode_return = std::stod(f[5]);
-      e.min_distance = std::stod(f[6]);
-      e.final_distance = std::stod(f[7]);
-      e.success = f[8] == "1";
+      for (std::size_t m = 0; m < metrics; ++m) e.metrics.push_back(std::stod(f[6 + m]));
+      const std::size_t rest = 6 + metrics;  // success, wins, mean_value_gap
+      e.success = f[rest] == "1";
       std::vector<std::string> labels;
-      if (!f[9].empty()) {
-        for (const auto& w : Split(f[9], '|')) {
+      if (!f[rest + 1].empty()) {
+        for (const auto& w : Split(f[rest + 1], '|')) {
           const auto colon = w.rfind(':');
           if (colon == std::string::npos) return std::nullopt;
           labels.push_back(w.substr(0, colon));
@@ -129,7 +137,7 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
         }
       }
       job.candidate_labels = labels;
-      e.mean_value_gap = f[10].empty() ? std::nan("") : std::stod(f[10]);
+      e.mean_value_gap = f[rest + 2].empty() ? std::nan("") : std::stod(f[rest + 2]);
       job.episodes.push_back(std::move(e));
     }
   } catch (const std::exception&) {
@@ -140,7 +148,8 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
 }
 
 std::string EpisodesCsv(const std::vector<JobResult>& jobs) {
-  std::string out = std::string(kEpisodeHeader) + "\n";
+  // every job of a run evaluates the same task
+  std::string out = EpisodeHeader(jobs.empty() ? std::vector<std::string>{} : jobs.front().metric_names) + "\n";
   for (const auto& job : jobs) {
     for (const auto& e : job.episodes) out += EpisodeRow(job, e, 9) + "\n";
   }

@@ -10,7 +10,6 @@
 #include <set>
 #include <thread>
 
-#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/evaluator.h"
@@ -39,12 +38,6 @@ struct Job {
   bool done = false;
 };
 
-std::string Exact(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
-  return buf;
-}
-
 // Contents hashes, each file read once per run.
 class FileHashes {
  public:
@@ -62,17 +55,16 @@ class FileHashes {
 // can change a number, and the contents of the model and plugin files.
 // kResultsVersion changes whenever the engine's results for the same inputs
 // would, or the job file format does.
-constexpr const char* kResultsVersion = "symx-results-2";
+constexpr const char* kResultsVersion = "symx-results-3";
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
                         const std::string& model_file, FileHashes& hashes) {
   const EnvConfig& env = config.env;
   const int batch = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;  // as evaluated
-  std::string text = std::string(kResultsVersion) + "|task=" + env.task +
-                     "|start=" + StartModeName(env.options.start) + "|base=" + Exact(env.options.base_low) +
-                     "," + Exact(env.options.base_high) + "|steps=" + std::to_string(env.options.episode_steps) +
-                     "|mjcf=" + (env.options.mjcf_path.empty() ? "" : hashes.Of(env.options.mjcf_path)) +
-                     "|episodes=" + std::to_string(env.episodes) + "|seed=" + std::to_string(env.seed) +
-                     "|batch=" + std::to_string(batch) + "|choose=" + ChooseModeName(policy.mode);
+  std::string text = std::string(kResultsVersion) + "|task=" + env.task->spec().name;
+  for (const auto& [key, value] : env.task->Options()) text += "|" + key + "=" + value;  // exact text
+  text += "|steps=" + std::to_string(env.task->spec().episode_steps) +
+          "|episodes=" + std::to_string(env.episodes) + "|seed=" + std::to_string(env.seed) +
+          "|batch=" + std::to_string(batch) + "|choose=" + ChooseModeName(policy.mode);
   for (const auto& chain : policy.candidates) {
     text += "|[";
     for (const auto& name : chain) {
@@ -171,7 +163,8 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     RemoveStaleTempFiles(jobs_dir);
 
     // libraries are opened once; each job makes its own plugin instances (they may keep state)
-    const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
+    const TaskSpec& spec = config.env.task->spec();
+    const SymmetrySet symmetries = SymmetrySet::Load(config, spec.obs_dim, spec.act_dim);
     // the resolved config names the library files that were opened, so it reads back anywhere
     for (auto& p : config.plugins) p.library = symmetries.Get(p.name).library().path();
     std::map<std::string, std::unique_ptr<ActorCriticModel>> models;
@@ -182,7 +175,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           throw ConfigError(config.file + ": models." + set.name + ": two files share the name '" +
                             fs::path(file).stem().string() + "'; results are keyed by it");
         }
-        if (!models.count(file)) models[file] = ActorCriticModel::Load(file, kObsDim, kActDim);
+        if (!models.count(file)) models[file] = ActorCriticModel::Load(file, spec.obs_dim, spec.act_dim);
       }
     }
 
@@ -202,13 +195,14 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
           job.result.policy = policy.name;
           job.result.choose = policy.mode;
           job.result.candidate_labels = {"identity"};
+          job.result.metric_names = spec.metrics;
           for (const auto& c : symmetries.CandidatesOf(policy)) job.result.candidate_labels.push_back(c.label);
           job.model = models[file].get();
           job.policy = &policy;
           job.fingerprint = Fingerprint(config, policy, symmetries, file, hashes);
           job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
           if (!options.fresh) {
-            auto previous = ReadJobCsv(job.file, job.fingerprint);
+            auto previous = ReadJobCsv(job.file, job.fingerprint, spec.metrics);
             if (previous && static_cast<int>(previous->episodes.size()) == config.env.episodes) {
               job.result.episodes = std::move(previous->episodes);
               job.done = true;
@@ -221,7 +215,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
 
     int resumed = 0;
     for (const auto& job : jobs) resumed += job.done;
-    const int64_t steps_per_job = static_cast<int64_t>(config.env.episodes) * config.env.options.episode_steps;
+    const int64_t steps_per_job = static_cast<int64_t>(config.env.episodes) * spec.episode_steps;
     std::printf("symx run: %zu jobs (%zu models, %zu policies, %d episodes each)%s\n", jobs.size(),
                 models.size(), config.policies.size(), config.env.episodes,
                 resumed ? (", " + std::to_string(resumed) + " already done").c_str() : "");
@@ -243,8 +237,8 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
         try {
           // this job's own plugin instances: results never depend on which thread ran what before
           const SymmetrySet instances = symmetries.Instantiate();
-          SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, kObsDim, kActDim,
-                                kActionLow, kActionHigh);
+          SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, spec.obs_dim, spec.act_dim,
+                                spec.action_low, spec.action_high);
           policy.set_name(job.policy->name);
           job.result.episodes = EvaluateJob(*job.model, policy, config.env, &StopRequested(), &steps);
           WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));

@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <set>
 
-#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/paths.h"
+#include "symx/runtime/task_config.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -32,12 +32,6 @@ std::string Bytes(double bytes) {
   }
   char buf[32];
   std::snprintf(buf, sizeof(buf), u ? "%.1f %s" : "%.0f %s", bytes, units[u]);
-  return buf;
-}
-
-std::string Exact(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.17g", v);
   return buf;
 }
 
@@ -68,28 +62,9 @@ std::string SafeName(const YamlValue& where, const std::string& name, const char
 }
 
 EnvConfig ReadEnv(const YamlValue& value) {
-  YamlMap m(value, {"task", "start", "base_range", "episodes", "seed", "batch"});
+  YamlMap m(value, TaskSectionKeys(value, {"episodes", "seed", "batch"}));
   EnvConfig env;
-  env.task = m.Get<std::string>("task", "widowx_reach");
-  if (env.task != "widowx_reach") m.Child("task").Fail("expected 'widowx_reach', got '" + env.task + "'");
-  if (auto start = m.Find("start")) {
-    try {
-      env.options.start = ParseStartMode(start->As<std::string>());
-    } catch (const std::invalid_argument& e) {
-      start->Fail(e.what());
-    }
-  }
-  if (auto range = m.Find("base_range")) {
-    const std::vector<double> r = range->AsList<double>();
-    if (r.size() != 2 || !(r[0] <= r[1])) range->Fail("expected [low, high] with low <= high");
-    // q1 starts inside the joint limit (a huge range overflows into NaN states)
-    if (r[0] < -kJointLimit || r[1] > kJointLimit) {
-      range->Fail("expected a q1 range within the joint limit [-3.2, 3.2] rad, got [" + Exact(r[0]) + ", " +
-                  Exact(r[1]) + "]");
-    }
-    env.options.base_low = r[0];
-    env.options.base_high = r[1];
-  }
+  env.task = ReadTaskSection(m);
   env.episodes = m.Get<int>("episodes", 100);
   if (env.episodes < 1) m.Child("episodes").Fail("expected at least 1 episode");
   if (env.episodes > kMaxEpisodes) {
@@ -139,14 +114,39 @@ std::vector<ModelSetConfig> ReadModels(const YamlValue& value, const std::string
   return sets;
 }
 
-std::vector<PluginConfig> ReadPlugins(const YamlValue& value) {
+// `preset: NAME`: a plugin configuration the task ships (Task::Presets), its
+// library and params; params given beside it replace or add to the preset's.
+PluginPreset FindPreset(const YamlValue& where, const Task& task, const std::string& name) {
+  const std::vector<PluginPreset> presets = task.Presets();
+  for (const auto& p : presets) {
+    if (p.name == name) return p;
+  }
+  std::vector<std::string> names;
+  for (const auto& p : presets) names.push_back(p.name);
+  where.Fail("task " + task.spec().name + " has no preset '" + name + "' (presets: " +
+             (names.empty() ? std::string("none") : JoinNames(names)) + ")");
+}
+
+std::vector<PluginConfig> ReadPlugins(const YamlValue& value, const Task& task) {
   std::vector<PluginConfig> plugins;
   std::set<std::string> names;
   for (const YamlValue& item : value.Items()) {
-    YamlMap m(item, {"name", "library", "params", "isolate"});
+    YamlMap m(item, {"name", "library", "preset", "params", "isolate"});
     PluginConfig p;
     p.name = SafeName(m.Child("name"), m.Get<std::string>("name"), "plugin");
-    p.library = m.Get<std::string>("library");
+    if (auto preset = m.Find("preset")) {
+      const PluginPreset found = FindPreset(*preset, task, preset->As<std::string>());
+      p.library = found.library;
+      p.params = found.params;
+      if (auto library = m.Find("library")) {
+        if (library->As<std::string>() != found.library) {
+          library->Fail("preset '" + found.name + "' is a configuration of library '" + found.library +
+                        "', not '" + library->As<std::string>() + "' (leave library out)");
+        }
+      }
+    } else {
+      p.library = m.Get<std::string>("library");
+    }
     p.isolate = m.Get<bool>("isolate", false);
     p.where = item.Where();
     if (p.name == "identity") m.Child("name").Fail("'identity' is built in; choose another name");
@@ -155,7 +155,14 @@ std::vector<PluginConfig> ReadPlugins(const YamlValue& value) {
     }
     if (auto params = m.Find("params")) {
       if (!params->IsNull()) {
-        for (const auto& [key, v] : params->Entries()) p.params.emplace_back(key, ParamText(v));
+        for (const auto& [key, v] : params->Entries()) {
+          auto same = std::find_if(p.params.begin(), p.params.end(), [&](const auto& kv) { return kv.first == key; });
+          if (same != p.params.end()) {
+            same->second = ParamText(v);  // given beside a preset: replaces its value
+          } else {
+            p.params.emplace_back(key, ParamText(v));
+          }
+        }
       }
     }
     plugins.push_back(std::move(p));
@@ -278,7 +285,7 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
     }
   }
   if (auto plugins = top.Find("plugins")) {
-    if (!plugins->IsNull()) c.plugins = ReadPlugins(*plugins);
+    if (!plugins->IsNull()) c.plugins = ReadPlugins(*plugins, *c.env.task);
   }
   if (run || top.Has("policies")) c.policies = ReadPolicies(top.Child("policies"), c.plugins, c.model_sets);
   c.baseline = top.Get<std::string>("baseline", "");
@@ -335,10 +342,8 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   YAML::Emitter out;
   out << YAML::BeginMap;
   out << YAML::Key << "env" << YAML::Value << YAML::BeginMap;
-  out << YAML::Key << "task" << YAML::Value << c.env.task;
-  out << YAML::Key << "start" << YAML::Value << StartModeName(c.env.options.start);
-  out << YAML::Key << "base_range" << YAML::Value << YAML::Flow << YAML::BeginSeq
-      << c.env.options.base_low << c.env.options.base_high << YAML::EndSeq;
+  out << YAML::Key << "task" << YAML::Value << c.env.task->spec().name;
+  EmitTaskOptions(out, *c.env.task);
   out << YAML::Key << "episodes" << YAML::Value << c.env.episodes;
   out << YAML::Key << "seed" << YAML::Value << c.env.seed;
   out << YAML::Key << "batch" << YAML::Value << c.env.batch;

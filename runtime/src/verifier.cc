@@ -5,13 +5,12 @@
 #include <cstdio>
 
 #include "symx/envs/seeding.h"
-#include "symx/envs/widowx_reach.h"
 
 namespace symx {
 namespace {
 
-using Obs = std::array<float, kObsDim>;
-using Action = std::array<float, kActDim>;
+using Obs = std::vector<float>;
+using Action = std::vector<float>;
 
 // the chain's transform of o, and the observation each link was applied to
 Obs Forward(const std::vector<const SymmetryTransform*>& chain, const Obs& o, std::vector<Obs>* stages) {
@@ -19,7 +18,7 @@ Obs Forward(const std::vector<const SymmetryTransform*>& chain, const Obs& o, st
   if (stages) stages->clear();
   for (const auto* t : chain) {
     if (stages) stages->push_back(x);
-    Obs y;
+    Obs y(x.size());
     t->TransformObs(x.data(), y.data(), 1);
     x = y;
   }
@@ -31,7 +30,7 @@ Obs ForwardWith(const std::vector<const SymmetryTransform*>& chain, const std::v
                 const Obs& o) {
   Obs x = o;
   for (std::size_t j = 0; j < chain.size(); ++j) {
-    Obs y;
+    Obs y(x.size());
     chain[j]->TransformObsWith(stages[j].data(), x.data(), y.data(), 1);
     x = y;
   }
@@ -42,7 +41,7 @@ Action Back(const std::vector<const SymmetryTransform*>& chain, const std::vecto
             const Action& a) {
   Action x = a;
   for (int j = static_cast<int>(chain.size()) - 1; j >= 0; --j) {
-    Action y;
+    Action y(x.size());
     chain[j]->TransformAction(stages[j].data(), x.data(), y.data(), 1);
     x = y;
   }
@@ -51,28 +50,12 @@ Action Back(const std::vector<const SymmetryTransform*>& chain, const std::vecto
 
 using Sample = TaskState;
 
-Sample Draw(SplitMix64& rng, bool near_clip) {
+Sample Draw(const Task& task, SplitMix64& rng, bool near_clip) {
   Sample s;
-  for (int j = 0; j < kNumJoints; ++j) s.q[j] = rng.Uniform(-kJointLimit + 0.1, kJointLimit - 0.1);
-  for (int k = 0; k < 3; ++k) s.goal[k] = rng.Uniform(kGoalLow[k], kGoalHigh[k]);
-  // actions include values beyond [-2, 2], so the action clip is exercised too
-  for (int k = 0; k < kActDim; ++k) s.action[k] = static_cast<float>(rng.Uniform(-2.5, 2.5));
-  if (near_clip) {
-    // q1 within one full step of a limit, and a large base action of either
-    // sign (whether it pushes into the clip depends on the action map)
-    const double side = rng.Uniform() < 0.5 ? -1.0 : 1.0;
-    s.q[0] = side * (kJointLimit - rng.Uniform(0.0, 2.0 * kActionScale[0]));
-    s.action[0] = static_cast<float>((rng.Uniform() < 0.5 ? -1.0 : 1.0) * rng.Uniform(1.0, 2.5));
-  }
+  s.state.resize(task.spec().state_dim());
+  s.action.resize(task.spec().act_dim);
+  task.SampleState(rng, near_clip, s.state.data(), s.action.data());
   return s;
-}
-
-// a joint one full step (the largest action) from the clip: the clip may bite
-bool NearClip(const Sample& s) {
-  for (int j = 0; j < kNumJoints; ++j) {
-    if (std::abs(s.q[j]) + 2.0 * kActionScale[j] > kJointLimit) return true;
-  }
-  return false;
 }
 
 class Accumulator {
@@ -93,8 +76,7 @@ class Accumulator {
     if (worst > r_.max_residual || r_.worst_index < 0) {
       r_.max_residual = worst;
       r_.worst_index = index;
-      r_.worst_q = s.q;
-      r_.worst_goal = s.goal;
+      r_.worst_state = s.state;
       r_.worst_action = s.action;
     }
   }
@@ -115,55 +97,41 @@ std::vector<double> AbsDiff(const A& a, const B& b) {
   return d;
 }
 
-double Outside(double x, double low, double high) { return std::max({0.0, low - x, x - high}); }
-
-// How far the view o^m lies outside the task's own states, per index: its
-// goal outside the goal box, and for start states its joints off the starts
-// the reset produces (the start pose; q1 in the base range for random_base).
-std::vector<double> OutOfDistribution(const Obs& om, bool starts, const WidowXReachOptions& task) {
-  std::vector<double> d(kObsDim, 0.0);
-  for (int k = 0; k < 3; ++k) d[kObsGoal + k] = Outside(om[kObsGoal + k], kGoalLow[k], kGoalHigh[k]);
-  if (starts) {
-    for (int j = 0; j < kNumJoints; ++j) {
-      const double q = om[kObsJoints + j];
-      d[kObsJoints + j] = j == 0 && task.start == StartMode::kRandomBase
-                              ? Outside(q, task.base_low, task.base_high)
-                              : std::abs(q - kStartPose[j]);
-    }
-  }
-  return d;
-}
-
 std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& chain,
                                    const std::vector<Sample>& samples, bool judged, bool starts,
                                    const VerifyOptions& options, bool involution) {
-  WidowXReachBatch env(2);  // slot 0: the real state, slot 1: the transformed one
-  Accumulator realizable("realizable", kObsDim), equivariance("equivariance", kObsDim),
-      reward("reward", 1), invol("involution", kObsDim + kActDim),
-      in_distribution("in distribution", kObsDim);
+  const Task& task = *options.task;
+  const TaskSpec& spec = task.spec();
+  const int obs_dim = spec.obs_dim;
+  const std::unique_ptr<TaskBatch> owned = task.MakeBatch(2);  // slot 0: the real state, slot 1: the transformed one
+  TaskBatch& env = *owned;
+  const auto observation = [&](int slot) {
+    const float* o = env.observations() + slot * obs_dim;
+    return Obs(o, o + obs_dim);
+  };
+  Accumulator realizable("realizable", obs_dim), equivariance("equivariance", obs_dim),
+      reward("reward", 1), invol("involution", obs_dim + spec.act_dim),
+      in_distribution("in distribution", obs_dim);
+  std::vector<double> state_m(spec.state_dim()), outside(obs_dim);
   for (const Sample& s : samples) {
-    env.SetState(0, s.q.data(), s.goal.data());
-    Obs o;
-    std::copy(env.observation(0), env.observation(0) + kObsDim, o.begin());
+    env.SetState(0, s.state.data());
+    const Obs o = observation(0);
     std::vector<Obs> stages;
     const Obs om = Forward(chain, o, &stages);
-    in_distribution.Add(OutOfDistribution(om, starts, options.task), s, options.tolerance);
+    task.OutOfDistribution(om.data(), starts, outside.data());
+    in_distribution.Add(outside, s, options.tolerance);
 
     // realizable: the state o^m encodes, put into the environment
-    double q_m[kNumJoints], goal_m[3];
-    StateFromObservation(om.data(), q_m, goal_m);
-    for (double& q : q_m) q = std::clamp(q, -kJointLimit, kJointLimit);
-    env.SetState(1, q_m, goal_m);
-    realizable.Add(AbsDiff(om, env.observation(1)), s, options.tolerance);
+    task.StateFromObservation(om.data(), state_m.data());
+    env.SetState(1, state_m.data());
+    realizable.Add(AbsDiff(om, observation(1)), s, options.tolerance);
 
     // equivariance and reward: step both with corresponding actions
     const Action a = Back(chain, stages, s.action);
     const float r_real = env.StepOne(0, a.data());
     const float r_m = env.StepOne(1, s.action.data());
-    Obs next;
-    std::copy(env.observation(0), env.observation(0) + kObsDim, next.begin());
-    const Obs expected = ForwardWith(chain, stages, next);  // same group element as at o
-    equivariance.Add(AbsDiff(expected, env.observation(1)), s, options.tolerance);
+    const Obs expected = ForwardWith(chain, stages, observation(0));  // same group element as at o
+    equivariance.Add(AbsDiff(expected, observation(1)), s, options.tolerance);
     reward.Add({std::abs(static_cast<double>(r_real) - r_m)}, s, options.tolerance);
 
     if (involution) {
@@ -187,7 +155,7 @@ std::vector<Sample> DrawSamples(const VerifyOptions& options, bool near_clip, in
   SplitMix64 rng(options.seed * 2 + (near_clip ? 1 : 0) + 0x9E37ULL);
   std::vector<Sample> samples;
   samples.reserve(count);
-  for (int n = 0; n < count; ++n) samples.push_back(Draw(rng, near_clip));
+  for (int n = 0; n < count; ++n) samples.push_back(Draw(*options.task, rng, near_clip));
   return samples;
 }
 
@@ -199,19 +167,25 @@ bool AllWithin(const std::vector<CheckResult>& checks) {
 
 }  // namespace
 
-TaskStateSet StartStates(const WidowXReachOptions& task, uint64_t seed, int count) {
+TaskStateSet StartStates(const Task& task, uint64_t seed, int count) {
   TaskStateSet set;
-  set.name = std::string("start states (") + StartModeName(task.start) + ", seed " + std::to_string(seed) +
-             ", episodes 0-" + std::to_string(count - 1) + ")";
+  set.name = "start states (" + task.StartLabel() + ", seed " + std::to_string(seed) + ", episodes 0-" +
+             std::to_string(count - 1) + ")";
   set.starts = true;
-  WidowXReachBatch env(1, task);
+  const TaskSpec& spec = task.spec();
+  const std::unique_ptr<TaskBatch> env = task.MakeBatch(1);
   SplitMix64 rng(seed ^ 0x57A27ULL);  // the actions tried; the starts come from the task's own streams
+  // actions a quarter of the action range past each bound (widowx_reach: [-2.5, 2.5])
   for (int k = 0; k < count; ++k) {
-    env.Reset(0, seed, static_cast<uint64_t>(k));
+    env->Reset(0, seed, static_cast<uint64_t>(k));
     TaskState s;
-    std::copy(env.joints(0), env.joints(0) + kNumJoints, s.q.begin());
-    std::copy(env.goal(0), env.goal(0) + 3, s.goal.begin());
-    for (int a = 0; a < kActDim; ++a) s.action[a] = static_cast<float>(rng.Uniform(-2.5, 2.5));
+    s.state.resize(spec.state_dim());
+    env->GetState(0, s.state.data());
+    s.action.resize(spec.act_dim);
+    for (int a = 0; a < spec.act_dim; ++a) {
+      const double margin = 0.125 * (spec.action_high[a] - spec.action_low[a]);
+      s.action[a] = static_cast<float>(rng.Uniform(spec.action_low[a] - margin, spec.action_high[a] + margin));
+    }
     set.states.push_back(s);
   }
   return set;
@@ -247,7 +221,7 @@ VerifyReport VerifySymmetry(const std::string& label, const std::vector<const Sy
     r.name = set.name;
     std::vector<Sample> away;
     for (const auto& s : set.states) {
-      if (NearClip(s)) {
+      if (options.task->NearBounds(s.state.data())) {
         ++r.near_clip;
       } else {
         away.push_back(s);

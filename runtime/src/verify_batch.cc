@@ -8,10 +8,10 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 #include <numeric>
 
 #include "symx/envs/seeding.h"
-#include "symx/envs/widowx_reach.h"
 #include "symx/runtime/verifier.h"
 
 namespace symx {
@@ -22,9 +22,9 @@ constexpr float kUnwritten = 1.0e30f;
 
 class BatchAccumulator {
  public:
-  explicit BatchAccumulator(double tolerance) : tolerance_(tolerance) {
+  BatchAccumulator(double tolerance, int obs_dim, int act_dim) : tolerance_(tolerance) {
     r_.name = "batch consistency";
-    r_.per_index.assign(kObsDim + kActDim, 0.0);
+    r_.per_index.assign(obs_dim + act_dim, 0.0);
   }
 
   // batch and single: n rows of dim floats; offset: where this output's indices start in per_index
@@ -67,8 +67,7 @@ class BatchAccumulator {
     if (residual > r_.max_residual || r_.worst_index < 0) {
       r_.max_residual = residual;
       r_.worst_index = index;
-      r_.worst_q = s.q;
-      r_.worst_goal = s.goal;
+      r_.worst_state = s.state;
       r_.worst_action = s.action;
       r_.worst_detail = detail;
     }
@@ -99,26 +98,29 @@ std::vector<int> Shuffled(int pool, int n, SplitMix64& rng) {
 
 CheckResult CheckBatchConsistency(const std::vector<const SymmetryTransform*>& chain,
                                   const VerifyOptions& options) {
-  BatchAccumulator acc(options.tolerance);
+  const Task& task = *options.task;
+  const int obs_dim = task.spec().obs_dim, act_dim = task.spec().act_dim;
+  BatchAccumulator acc(options.tolerance, obs_dim, act_dim);
   const std::vector<int> sizes = VerifyBatchSizes(options);
   const int pool = sizes.back();
   const int links = static_cast<int>(chain.size());
 
   // a pool of interior states; stages[j]: the input of link j for every pool row (single-row calls)
   SplitMix64 rng(options.seed ^ 0xBA7C4ULL);
-  WidowXReachBatch env(1);
+  const std::unique_ptr<TaskBatch> env = task.MakeBatch(1);
   std::vector<TaskState> states(pool);
-  std::vector<std::vector<float>> stages(links + 1, std::vector<float>(pool * kObsDim));
-  std::vector<float> actions(pool * kActDim);
+  std::vector<std::vector<float>> stages(links + 1, std::vector<float>(pool * obs_dim));
+  std::vector<float> actions(pool * act_dim);
   for (int p = 0; p < pool; ++p) {
     TaskState& s = states[p];
-    for (int j = 0; j < kNumJoints; ++j) s.q[j] = rng.Uniform(-kJointLimit + 0.1, kJointLimit - 0.1);
-    for (int k = 0; k < 3; ++k) s.goal[k] = rng.Uniform(kGoalLow[k], kGoalHigh[k]);
-    for (int a = 0; a < kActDim; ++a) s.action[a] = actions[p * kActDim + a] = static_cast<float>(rng.Uniform(-2.5, 2.5));
-    env.SetState(0, s.q.data(), s.goal.data());
-    std::copy(env.observation(0), env.observation(0) + kObsDim, stages[0].begin() + p * kObsDim);
+    s.state.resize(task.spec().state_dim());
+    s.action.resize(act_dim);
+    task.SampleState(rng, false, s.state.data(), s.action.data());
+    std::copy(s.action.begin(), s.action.end(), actions.begin() + p * act_dim);
+    env->SetState(0, s.state.data());
+    std::copy(env->observations(), env->observations() + obs_dim, stages[0].begin() + p * obs_dim);
     for (int j = 0; j < links; ++j) {
-      chain[j]->TransformObs(&stages[j][p * kObsDim], &stages[j + 1][p * kObsDim], 1);
+      chain[j]->TransformObs(&stages[j][p * obs_dim], &stages[j + 1][p * obs_dim], 1);
     }
   }
 
@@ -126,44 +128,44 @@ CheckResult CheckBatchConsistency(const std::vector<const SymmetryTransform*>& c
     const std::vector<int> rows = Shuffled(pool, n, rng), other = Shuffled(pool, n, rng);
     std::vector<TaskState> sources(n);
     for (int r = 0; r < n; ++r) sources[r] = states[rows[r]];
-    std::vector<float> obs_out(n * kObsDim), act_out(n * kActDim), single_obs(n * kObsDim),
-        single_act(n * kActDim);
+    std::vector<float> obs_out(n * obs_dim), act_out(n * act_dim), single_obs(n * obs_dim),
+        single_act(n * act_dim);
     // runs one batched call and its n single-row calls, and compares them
     auto check = [&](const std::string& call, bool action, auto&& batched, auto&& one_row) {
       std::vector<float>& out = action ? act_out : obs_out;
       std::vector<float>& single = action ? single_act : single_obs;
-      const int dim = action ? kActDim : kObsDim;
+      const int dim = action ? act_dim : obs_dim;
       std::fill(out.begin(), out.end(), kUnwritten);
       std::fill(single.begin(), single.end(), kUnwritten);
       for (int r = 0; r < n; ++r) one_row(r, &single[r * dim]);
       try {
         batched(out.data());
       } catch (const PluginError& e) {
-        acc.Failed(call, n, action ? kObsDim : 0, sources[0], e.what());
+        acc.Failed(call, n, action ? obs_dim : 0, sources[0], e.what());
         return;
       }
-      acc.Compare(call, n, dim, action ? kObsDim : 0, out.data(), single.data(), sources);
+      acc.Compare(call, n, dim, action ? obs_dim : 0, out.data(), single.data(), sources);
     };
 
     for (int j = 0; j < links; ++j) {
       const SymmetryTransform& t = *chain[j];
       const std::string who = " of '" + t.name() + "'";
-      const std::vector<float> in = Gather(stages[j], rows, kObsDim), in2 = Gather(stages[j], other, kObsDim),
-                               act = Gather(actions, other, kActDim);
+      const std::vector<float> in = Gather(stages[j], rows, obs_dim), in2 = Gather(stages[j], other, obs_dim),
+                               act = Gather(actions, other, act_dim);
       check("transform_obs" + who, false, [&](float* out) { t.TransformObs(in.data(), out, n); },
-            [&](int r, float* out) { t.TransformObs(&in[r * kObsDim], out, 1); });
+            [&](int r, float* out) { t.TransformObs(&in[r * obs_dim], out, 1); });
       if (t.state_dependent()) {
         check("transform_obs_with" + who, false,
               [&](float* out) { t.TransformObsWith(in.data(), in2.data(), out, n); },
-              [&](int r, float* out) { t.TransformObsWith(&in[r * kObsDim], &in2[r * kObsDim], out, 1); });
+              [&](int r, float* out) { t.TransformObsWith(&in[r * obs_dim], &in2[r * obs_dim], out, 1); });
       }
       check("transform_action" + who, true,
             [&](float* out) { t.TransformAction(in.data(), act.data(), out, n); },
-            [&](int r, float* out) { t.TransformAction(&in[r * kObsDim], &act[r * kActDim], out, 1); });
+            [&](int r, float* out) { t.TransformAction(&in[r * obs_dim], &act[r * act_dim], out, 1); });
     }
     if (links < 2) continue;
     // the chain as `symx run` applies it: each link on the whole batch in turn
-    const std::vector<float> in = Gather(stages[0], rows, kObsDim), act = Gather(actions, other, kActDim);
+    const std::vector<float> in = Gather(stages[0], rows, obs_dim), act = Gather(actions, other, act_dim);
     check("the chain's forward map", false,
           [&](float* out) {
             std::vector<float> x = in, y(x.size());
@@ -174,22 +176,22 @@ CheckResult CheckBatchConsistency(const std::vector<const SymmetryTransform*>& c
             std::copy(x.begin(), x.end(), out);
           },
           [&](int r, float* out) {
-            std::copy(&stages[links][rows[r] * kObsDim], &stages[links][(rows[r] + 1) * kObsDim], out);
+            std::copy(&stages[links][rows[r] * obs_dim], &stages[links][(rows[r] + 1) * obs_dim], out);
           });
     check("the chain's action map", true,
           [&](float* out) {
             std::vector<float> x = act, y(x.size());
             for (int j = links - 1; j >= 0; --j) {
-              const std::vector<float> stage = Gather(stages[j], rows, kObsDim);
+              const std::vector<float> stage = Gather(stages[j], rows, obs_dim);
               chain[j]->TransformAction(stage.data(), x.data(), y.data(), n);
               x.swap(y);
             }
             std::copy(x.begin(), x.end(), out);
           },
           [&](int r, float* out) {
-            std::vector<float> x(act.begin() + r * kActDim, act.begin() + (r + 1) * kActDim), y(kActDim);
+            std::vector<float> x(act.begin() + r * act_dim, act.begin() + (r + 1) * act_dim), y(act_dim);
             for (int j = links - 1; j >= 0; --j) {
-              chain[j]->TransformAction(&stages[j][rows[r] * kObsDim], x.data(), y.data(), 1);
+              chain[j]->TransformAction(&stages[j][rows[r] * obs_dim], x.data(), y.data(), 1);
               x.swap(y);
             }
             std::copy(x.begin(), x.end(), out);

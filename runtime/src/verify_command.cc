@@ -4,7 +4,6 @@
 #include <memory>
 #include <set>
 
-#include "symx/envs/widowx_spec.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
@@ -23,23 +22,24 @@ constexpr int kMaxStartStates = 10000;
 // episodes of the config's task (every state before each step, with the
 // model's action there).
 TaskStateSet VisitedStates(const std::string& path, const EnvConfig& env, int episodes) {
-  const std::unique_ptr<ActorCriticModel> model = ActorCriticModel::Load(path, kObsDim, kActDim);
-  WidowXReachBatch sim(episodes, env.options);
-  sim.ResetAll(env.seed, 0);
-  std::vector<float> actions(static_cast<std::size_t>(episodes) * kActDim), rewards(episodes);
+  const TaskSpec& spec = env.task->spec();
+  const std::unique_ptr<ActorCriticModel> model = ActorCriticModel::Load(path, spec.obs_dim, spec.act_dim);
+  const std::unique_ptr<TaskBatch> sim = env.task->MakeBatch(episodes);
+  for (int i = 0; i < episodes; ++i) sim->Reset(i, env.seed, i);
+  std::vector<float> actions(static_cast<std::size_t>(episodes) * spec.act_dim), rewards(episodes);
   TaskStateSet set;
   set.name = "visited by " + std::filesystem::path(path).filename().string() + " (" + std::to_string(episodes) +
              " episodes)";
-  while (!sim.done(0)) {
-    model->Act(sim.observations(), episodes, actions.data());
+  while (!sim->done(0)) {
+    model->Act(sim->observations(), episodes, actions.data());
     for (int i = 0; i < episodes; ++i) {
       TaskState s;
-      std::copy(sim.joints(i), sim.joints(i) + kNumJoints, s.q.begin());
-      std::copy(sim.goal(i), sim.goal(i) + 3, s.goal.begin());
-      std::copy(&actions[i * kActDim], &actions[(i + 1) * kActDim], s.action.begin());
+      s.state.resize(spec.state_dim());
+      sim->GetState(i, s.state.data());
+      s.action.assign(&actions[i * spec.act_dim], &actions[(i + 1) * spec.act_dim]);
       set.states.push_back(s);
     }
-    sim.Step(actions.data(), rewards.data());
+    sim->Step(actions.data(), rewards.data());
   }
   return set;
 }
@@ -54,9 +54,9 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
       for (auto& p : config.plugins) p.isolate = true;
     }
     VerifyOptions options = given;
-    options.task = config.env.options;
+    options.task = config.env.task;
     options.run_batch = config.env.batch > 0 ? std::min(config.env.batch, config.env.episodes) : config.env.episodes;
-    const SymmetrySet set = SymmetrySet::Load(config, kObsDim, kActDim);
+    const SymmetrySet set = SymmetrySet::Load(config, options.task->spec().obs_dim, options.task->spec().act_dim);
     // every declared plugin, then every composition the policies use
     std::vector<std::pair<std::string, std::vector<std::string>>> targets;
     std::set<std::string> seen;
@@ -87,7 +87,7 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
 
     // the states the task really visits: its starts, and a model's rollouts
     std::vector<TaskStateSet> task_sets = {
-        StartStates(config.env.options, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
+        StartStates(*config.env.task, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
     if (!options.model.empty()) task_sets.push_back(VisitedStates(options.model, config.env, options.model_episodes));
 
     int failed = 0;
@@ -107,11 +107,12 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     if (options.json) {
       std::printf("%s\n", VerifyJson(config_path, options, reports, status).c_str());
     } else if (failed) {
-      std::printf("symx verify: %d of %zu transforms are not symmetries of widowx_reach within %.1e\n", failed,
-                  targets.size(), options.tolerance);
+      std::printf("symx verify: %d of %zu transforms are not symmetries of %s within %.1e\n", failed,
+                  targets.size(), options.task->spec().name.c_str(), options.tolerance);
     } else {
-      std::printf("symx verify: all %zu transforms are symmetries of widowx_reach on interior and start states%s\n",
-                  targets.size(), options.model.empty() ? "" : " and the model's visited states");
+      std::printf("symx verify: all %zu transforms are symmetries of %s on interior and start states%s\n",
+                  targets.size(), options.task->spec().name.c_str(),
+                  options.model.empty() ? "" : " and the model's visited states");
     }
     std::fflush(stdout);
     return status;

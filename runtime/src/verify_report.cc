@@ -7,11 +7,6 @@
 namespace symx {
 namespace {
 
-const char* kObsNames[kObsDim] = {"ee-shoulder x", "ee-shoulder y", "ee-shoulder z", "ee-goal x",
-                                  "ee-goal y",     "ee-goal z",     "goal x",        "goal y",
-                                  "goal z",        "q1",            "q2",            "q3",
-                                  "q4",            "q5",            "joint_6"};
-
 bool Passed(const CheckResult& c) { return c.within == c.states; }
 
 std::string Num(double x) {
@@ -38,23 +33,55 @@ std::string Quote(const std::string& s) {
   return out + "\"";
 }
 
-template <typename T, std::size_t N>
-std::string List(const std::array<T, N>& v) {
+template <typename T>
+std::string List(const T* v, std::size_t n) {
   std::string out = "[";
-  for (std::size_t i = 0; i < N; ++i) out += (i ? ", " : "") + Num(v[i]);
+  for (std::size_t i = 0; i < n; ++i) out += (i ? ", " : "") + Num(v[i]);
   return out + "]";
 }
 
-std::string CheckJson(const CheckResult& c) {
+// the worst state by the task's blocks: "q": [...], "goal": [...] (widowx_reach)
+std::string StateJson(const CheckResult& c, const TaskSpec& spec) {
+  std::string out = "{";
+  std::size_t at = 0;
+  for (const auto& b : spec.state_blocks) {
+    if (at + b.size > c.worst_state.size()) break;
+    out += Quote(b.name) + ": " + List(c.worst_state.data() + at, b.size) + ", ";
+    at += b.size;
+  }
+  return out + "\"action\": " + List(c.worst_action.data(), c.worst_action.size()) + "}";
+}
+
+// "q = (0.1000, ...), goal = (...), action = (...)"
+std::string StateText(const CheckResult& c, const TaskSpec& spec) {
+  std::string out;
+  char buf[32];
+  std::size_t at = 0;
+  auto tuple = [&](const auto* v, std::size_t n, const char* format) {
+    std::string t = "(";
+    for (std::size_t i = 0; i < n; ++i) {
+      std::snprintf(buf, sizeof(buf), format, static_cast<double>(v[i]));
+      t += (i ? ", " : "") + std::string(buf);
+    }
+    return t + ")";
+  };
+  for (const auto& b : spec.state_blocks) {
+    if (at + b.size > c.worst_state.size()) break;
+    out += b.name + " = " + tuple(c.worst_state.data() + at, b.size, "%.4f") + ", ";
+    at += b.size;
+  }
+  return out + "action = " + tuple(c.worst_action.data(), c.worst_action.size(), "%.3f");
+}
+
+std::string CheckJson(const CheckResult& c, const TaskSpec& spec) {
   std::string out = "{\"name\": " + Quote(c.name) + ", \"judged\": " + (c.judged ? "true" : "false") +
                     ", \"states\": " + std::to_string(c.states) + ", \"within\": " + std::to_string(c.within) +
                     ", \"max_residual\": " + Num(c.max_residual) + ", \"worst_index\": " +
-                    std::to_string(c.worst_index) + ", \"worst_at\": " + Quote(IndexName(c)) +
+                    std::to_string(c.worst_index) + ", \"worst_at\": " + Quote(IndexName(c, spec)) +
                     ", \"passed\": " + (Passed(c) ? "true" : "false");
   if (!c.worst_detail.empty()) out += ", \"detail\": " + Quote(c.worst_detail);
   if (c.worst_index >= 0) {
-    out += ", \"worst_state\": {\"q\": " + List(c.worst_q) + ", \"goal\": " + List(c.worst_goal) +
-           ", \"action\": " + List(c.worst_action) + "}";
+    out += ", \"worst_state\": " + StateJson(c, spec);
   }
   out += ", \"per_index\": [";
   for (std::size_t i = 0; i < c.per_index.size(); ++i) out += (i ? ", " : "") + Num(c.per_index[i]);
@@ -62,24 +89,25 @@ std::string CheckJson(const CheckResult& c) {
 }
 
 std::string SetJson(const std::string& name, bool judged, bool skipped, int near_clip,
-                    const std::vector<CheckResult>& checks) {
+                    const std::vector<CheckResult>& checks, const TaskSpec& spec) {
   std::string out = "{\"name\": " + Quote(name) + ", \"judged\": " + (judged ? "true" : "false") +
                     ", \"skipped\": " + (skipped ? "true" : "false") +
                     ", \"near_clip_left_out\": " + std::to_string(near_clip) + ", \"checks\": [";
-  for (std::size_t i = 0; i < checks.size(); ++i) out += (i ? ", " : "") + CheckJson(checks[i]);
+  for (std::size_t i = 0; i < checks.size(); ++i) out += (i ? ", " : "") + CheckJson(checks[i], spec);
   return out + "]}";
 }
 
 }  // namespace
 
-std::string IndexName(const CheckResult& c) {
+std::string IndexName(const CheckResult& c, const TaskSpec& spec) {
   if (c.worst_index < 0) return "-";
   if (c.name == "reward") return "reward";
-  if (c.worst_index < kObsDim) return "obs[" + std::to_string(c.worst_index) + "] " + kObsNames[c.worst_index];
-  return "action[" + std::to_string(c.worst_index - kObsDim) + "]";
+  if (c.worst_index < spec.obs_dim) return spec.ObsName(c.worst_index);
+  return "action[" + std::to_string(c.worst_index - spec.obs_dim) + "]";
 }
 
 std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
+  const TaskSpec& spec = options.task->spec();
   std::string out;
   char line[1024];
   int outside = 0;  // views outside the task's distribution, in judged sets
@@ -102,21 +130,21 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
       // a check that does not decide PASS/FAIL in a set that does says so
       const char* note = !judged_set || c.judged ? "" : Passed(c) ? "  (not judged)" : "  (WARNING, not judged)";
       std::snprintf(line, sizeof(line), "  %-28s %5d/%-7d %-12.3e %s%s\n", c.name.c_str(), c.within, c.states,
-                    c.max_residual, IndexName(c).c_str(), note);
+                    c.max_residual, IndexName(c, spec).c_str(), note);
       out += line;
     }
   };
   table(r.interior, "interior states", true);
   if (options.clip_states > 0) {
-    table(r.near_clip, "near the +-3.2 joint clip", false);
+    table(r.near_clip, spec.near_bounds, false);
   } else {
-    out += "  near the +-3.2 joint clip: skipped (--clip-states 0)\n";
+    out += "  " + spec.near_bounds + ": skipped (--clip-states 0)\n";
   }
   for (const auto& set : r.task_sets) {
     table(set.checks, set.name, true);
     if (set.near_clip > 0) {
       out += "  (" + std::to_string(set.near_clip) +
-             " of its states are within one step of the joint clip: left out, as near-clip states are not judged)\n";
+             " of its states are " + spec.near_bounds + " (within one step): left out, as those states are not judged)\n";
     }
   }
   for (const auto& c : r.interior) {
@@ -131,15 +159,10 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
   auto worst = [&](const CheckResult& c, const std::string& where) {
     if (c.name == "batch consistency") {
       std::snprintf(line, sizeof(line), "  worst batch consistency row: %s: residual %.3e at %s\n",
-                    c.worst_detail.c_str(), c.max_residual, IndexName(c).c_str());
+                    c.worst_detail.c_str(), c.max_residual, IndexName(c, spec).c_str());
     } else {
-      std::snprintf(line, sizeof(line),
-                    "  worst %s state%s: q = (%.4f, %.4f, %.4f, %.4f, %.4f), goal = (%.4f, %.4f, %.4f), "
-                    "action = (%.3f, %.3f, %.3f, %.3f, %.3f, %.3f): residual %.3e at %s\n",
-                    c.name.c_str(), where.c_str(), c.worst_q[0], c.worst_q[1], c.worst_q[2], c.worst_q[3],
-                    c.worst_q[4], c.worst_goal[0], c.worst_goal[1], c.worst_goal[2], c.worst_action[0],
-                    c.worst_action[1], c.worst_action[2], c.worst_action[3], c.worst_action[4],
-                    c.worst_action[5], c.max_residual, IndexName(c).c_str());
+      std::snprintf(line, sizeof(line), "  worst %s state%s: %s: residual %.3e at %s\n", c.name.c_str(),
+                    where.c_str(), StateText(c, spec).c_str(), c.max_residual, IndexName(c, spec).c_str());
     }
     out += line;
   };
@@ -154,13 +177,13 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
   return out;
 }
 
-std::string ReportJson(const VerifyReport& r) {
+std::string ReportJson(const VerifyReport& r, const TaskSpec& spec) {
   std::string out = "{\"label\": " + Quote(r.label) + ", \"state_dependent\": " +
                     (r.state_dependent ? "true" : "false") + ", \"passed\": " + (r.passed ? "true" : "false") +
                     ", \"sets\": [";
-  out += SetJson("interior states", true, false, 0, r.interior);
-  out += ", " + SetJson("near the +-3.2 joint clip", false, r.near_clip.empty(), 0, r.near_clip);
-  for (const auto& set : r.task_sets) out += ", " + SetJson(set.name, true, false, set.near_clip, set.checks);
+  out += SetJson("interior states", true, false, 0, r.interior, spec);
+  out += ", " + SetJson(spec.near_bounds, false, r.near_clip.empty(), 0, r.near_clip, spec);
+  for (const auto& set : r.task_sets) out += ", " + SetJson(set.name, true, false, set.near_clip, set.checks, spec);
   return out + "]}";
 }
 
@@ -170,10 +193,10 @@ std::string VerifyJson(const std::string& config, const VerifyOptions& options,
   std::string transforms, sizes;
   for (const auto& r : reports) {
     failed += !r.passed;
-    transforms += (transforms.empty() ? "" : ", ") + ReportJson(r);
+    transforms += (transforms.empty() ? "" : ", ") + ReportJson(r, options.task->spec());
   }
   for (int n : VerifyBatchSizes(options)) sizes += (sizes.empty() ? "" : ", ") + std::to_string(n);
-  return "{\"config\": " + Quote(config) + ", \"tolerance\": " + Num(options.tolerance) +
+  return "{\"config\": " + Quote(config) + ", \"task\": " + Quote(options.task->spec().name) + ", \"tolerance\": " + Num(options.tolerance) +
          ", \"states\": " + std::to_string(options.states) + ", \"clip_states\": " +
          std::to_string(options.clip_states) + ", \"seed\": " + std::to_string(options.seed) +
          ", \"batch_sizes\": [" + sizes + "], \"judge_distribution\": " +

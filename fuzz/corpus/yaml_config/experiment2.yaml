@@ -11,11 +11,11 @@ models:
   trained_random: ../models/random/*.pt
 plugins:
   - {name: reflect_y, library: reflection, params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}
-  - {name: rotate_base, library: rotation}
+  - {name: rotate_base, preset: rotation}
   - {name: full_mirror, library: reflection, params: {obs_negate: [1, 4, 7, 9, 13], action_negate: [0, 4]}}
-  - {name: rot90, library: rotation, params: {angle_deg: 90}}
-  - {name: rot180, library: rotation, params: {angle_deg: 180}}
-  - {name: rot270, library: rotation, params: {angle_deg: 270}}
+  - {name: rot90, preset: rotation, params: {angle_deg: 90}}
+  - {name: rot180, preset: rotation, params: {angle_deg: 180}}
+  - {name: rot270, preset: rotation, params: {angle_deg: 270}}
 policies:
   # the paper's comparison
   base: {candidates: []}

@@ -4,7 +4,7 @@ models:
   b: [models/a.pt, models/b.pt]
 plugins:
   - {name: reflect_y, library: reflection, params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}
-  - {name: rotate_base, library: rotation}
+  - {name: rotate_base, preset: rotation}
 policies:
   base: {candidates: []}
   combined: {candidates: [reflect_y, rotate_base, [rotate_base, reflect_y]], choose: average, models: [exp1]}

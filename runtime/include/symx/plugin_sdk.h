@@ -76,6 +76,16 @@ class Params {
   std::vector<double> GetDoubles(const std::string& key, std::vector<double> fallback) const {
     return Has(key) ? Parse<double>(key, "a list of numbers") : fallback;
   }
+  // Parameters a plugin cannot do without (a task's layout: plugins have no
+  // default indices; a task's preset supplies them): ParamError if absent.
+  int RequireInt(const std::string& key) const {
+    Require(key, "an integer");
+    return GetInt(key, 0);
+  }
+  std::vector<int> RequireInts(const std::string& key) const {
+    Require(key, "a list of integers");
+    return Parse<int>(key, "a list of integers");
+  }
   bool GetBool(const std::string& key, bool fallback) const {
     if (!Has(key)) return fallback;
     const std::string v = values_.at(key);
@@ -85,6 +95,12 @@ class Params {
   }
 
  private:
+  void Require(const std::string& key, const char* expected) const {
+    if (!Has(key)) {
+      throw ParamError("parameter '" + key + "' is required (" + expected +
+                       "); give it in params, or use a preset of the task (`symx tasks` lists them)");
+    }
+  }
   template <typename T>
   std::vector<T> Parse(const std::string& key, const char* expected) const {
     const std::string& text = values_.at(key);

@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "symx/envs/task.h"
 #include "symx/envs/widowx_spec.h"
 
 struct mjModel_;
@@ -83,39 +84,50 @@ class WidowXKinematics {
   mjData_* data_ = nullptr;
 };
 
-class WidowXReachBatch {
+// The task's batch (TaskBatch). Its metrics are min_distance (closest EE-goal
+// distance after a step of the episode, m) and final_distance; success is
+// min_distance <= 50 mm.
+class WidowXReachBatch : public TaskBatch {
  public:
   explicit WidowXReachBatch(int num_envs, WidowXReachOptions options = {});
 
-  int num_envs() const { return num_envs_; }
+  int num_envs() const override { return num_envs_; }
   const WidowXReachOptions& options() const { return options_; }
 
   // Starts episode `episode` of run seed `seed` in slot `env`: the goal (and,
   // for random_base, q1) come from a stream that depends on (seed, episode)
   // only, whatever the batch size.
-  void Reset(int env, uint64_t seed, uint64_t episode);
+  void Reset(int env, uint64_t seed, uint64_t episode) override;
   // Starts training episode `episode` of model seed `seed` (symx train): from
   // TrainingEpisodeStream, apart from every evaluation stream of Reset.
-  void ResetTraining(int env, uint64_t seed, uint64_t episode);
+  void ResetTraining(int env, uint64_t seed, uint64_t episode) override;
   // Slot i starts episode first_episode + i.
   void ResetAll(uint64_t seed, uint64_t first_episode);
   // Puts slot `env` into a given state (5 joint angles, goal xyz), step count 0.
   void SetState(int env, const double* q, const double* goal);
+  // The verify state vector: q1..q5 then goal xyz (8 numbers).
+  void SetState(int env, const double* state) override { SetState(env, state, state + kNumJoints); }
+  void GetState(int env, double* state) const override;
 
   // Applies one action (kActDim floats) per slot, all slots at once; writes one
   // reward per slot. Actions are clipped to [-2, 2] (+-inf to the bounds),
   // scaled, and the joints clipped to +-3.2 rad. Every slot is checked before
   // any moves: throws BadActionError for a NaN component and std::logic_error
   // if a slot's episode is over, and then no slot has stepped.
-  void Step(const float* actions, float* rewards);
+  void Step(const float* actions, float* rewards) override;
   // The same for a single slot.
-  float StepOne(int env, const float* action);
+  float StepOne(int env, const float* action) override;
 
-  const float* observations() const { return obs_.data(); }  // num_envs x kObsDim
+  const float* observations() const override { return obs_.data(); }  // num_envs x kObsDim
   const float* observation(int env) const { return obs_.data() + env * kObsDim; }
   double distance(int env) const { return distance_[env]; }  // |EE - goal| (m)
-  int step_count(int env) const { return steps_[env]; }
-  bool done(int env) const { return steps_[env] >= options_.episode_steps; }
+  int step_count(int env) const override { return steps_[env]; }
+  bool done(int env) const override { return steps_[env] >= options_.episode_steps; }
+  bool truncated(int env) const override { return done(env); }  // only the time limit ends an episode
+  // closest distance after a step of this episode (+inf before the first step)
+  double min_distance(int env) const { return min_distance_[env]; }
+  void Metrics(int env, double* out) const override;
+  bool Success(int env) const override { return min_distance_[env] <= kSuccessRadius; }
   const double* joints(int env) const { return q_.data() + env * kNumJoints; }
   const double* goal(int env) const { return goal_.data() + env * 3; }
   const double* end_effector(int env) const { return ee_.data() + env * 3; }
@@ -129,7 +141,7 @@ class WidowXReachBatch {
   int num_envs_;
   WidowXReachOptions options_;
   WidowXKinematics kinematics_;
-  std::vector<double> q_, goal_, ee_, distance_;
+  std::vector<double> q_, goal_, ee_, distance_, min_distance_;
   std::vector<int> steps_;
   std::vector<float> obs_;
 };

@@ -1,4 +1,4 @@
-// A2C for the WidowX reach task, with Stable-Baselines3's A2C semantics
+// A2C for any task of the registry (envs/task.h), with Stable-Baselines3's A2C semantics
 // (see docs/models.md), trained as a batched ensemble: M models, each with
 // its own weights, RMSprop state, environments, VecNormalize statistics and
 // random streams, stepped in lockstep so that every network operation is one
@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "symx/envs/task.h"
 #include "symx/envs/widowx_reach.h"
 
 namespace symx {
@@ -42,8 +43,8 @@ struct A2CHyperParams {
 
 // One finished training episode.
 struct EpisodeRecord {
-  float raw_return = 0.0f;    // sum of the environment's (unnormalised) rewards
-  float min_distance = 0.0f;  // closest EE-goal distance over its steps (m)
+  float raw_return = 0.0f;  // sum of the environment's (unnormalised) rewards
+  bool success = false;     // by the task's definition (TaskBatch::Success)
 };
 
 class A2CEnsemble {
@@ -52,6 +53,8 @@ class A2CEnsemble {
   // noise and the training episodes (ResetTraining(env, seed, episode): never
   // the episodes that symx run evaluates on). Throws std::invalid_argument
   // for sizes < 1 or max_grad_norm <= 0.
+  A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task);
+  // widowx_reach with these options
   A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
               const WidowXReachOptions& env_options);
   ~A2CEnsemble();
@@ -67,7 +70,7 @@ class A2CEnsemble {
   int num_models() const;
   uint64_t seed(int model) const;
   const A2CHyperParams& hyperparams() const;
-  const WidowXReachOptions& env_options() const;
+  const Task& task() const;
   int64_t steps_per_model() const;  // environment steps done so far, per model
   int64_t updates() const;
   int num_parameters() const;  // per model
@@ -75,9 +78,9 @@ class A2CEnsemble {
   // Finished training episodes of a model, in order.
   const std::vector<EpisodeRecord>& episodes(int model) const;
 
-  // The in-memory networks on raw observations (rows x kObsDim), normalised
+  // The in-memory networks on raw observations (rows x obs_dim), normalised
   // with the model's current statistics: V(o) (rows) and the policy mean
-  // (rows x kActDim, unclipped).
+  // (rows x act_dim, unclipped).
   std::vector<float> Value(int model, const float* raw_obs, int rows) const;
   std::vector<float> ActMean(int model, const float* raw_obs, int rows) const;
   // The same networks on observations that are already normalised.
@@ -87,21 +90,21 @@ class A2CEnsemble {
   std::vector<float> NormalizeObs(int model, const float* raw_obs, int rows) const;
 
   // All of a model's trainable numbers, flat (actor then critic, log_std
-  // included), and its observation statistics (mean then var, kObsDim each).
+  // included), and its observation statistics (mean then var, obs_dim each).
   std::vector<float> Parameters(int model) const;
   std::vector<double> ObsStatistics(int model) const;
 
   // Deterministic evaluation (policy mean, clipped to the action bounds),
   // frozen statistics, on `episodes` fresh episodes per model (training-stream
-  // episode indices from kEvalEpisodeBase on, never trained on). Returns, per model, the
-  // fraction of episodes whose EE came within `radius` of the goal after some
-  // step, and (if mean_return is set) the mean raw return.
-  std::vector<double> Evaluate(int episodes, double radius = kSuccessRadius,
-                               std::vector<double>* mean_return = nullptr) const;
+  // episode indices from kEvalEpisodeBase on, never trained on). Returns, per
+  // model, the fraction of successful episodes by the task's definition (the
+  // one symx run counts; widowx_reach: EE within 50 mm of the goal after some
+  // step), and (if mean_return is set) the mean raw return.
+  std::vector<double> Evaluate(int episodes, std::vector<double>* mean_return = nullptr) const;
   static constexpr uint64_t kEvalEpisodeBase = 1ULL << 40;
 
   // Writes model `model` as a TorchScript file (contract 1: value(obs) -> [B],
-  // act(obs) -> [B, 6] on raw observations; normalisation inside). Atomic.
+  // act(obs) -> [B, act_dim] on raw observations; normalisation inside). Atomic.
   void Export(int model, const std::string& path) const;
 
  private:

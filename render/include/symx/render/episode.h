@@ -34,6 +34,10 @@ struct RecordedEpisode {
   bool success = false;            // within kSuccessRadius at some step (as symx run counts it)
 };
 
+// The WidowX options of the config's task; throws std::runtime_error for any
+// other task (only the arm has a renderer).
+const WidowXReachOptions& WidowXOptionsOf(const EnvConfig& env);
+
 // Rolls out episode `episode` of `env` under `policy`. Throws
 // std::runtime_error naming the policy, episode and step on a model or plugin error.
 RecordedEpisode RecordEpisode(const ActorCriticModel& model, SymmetryPolicy& policy, const EnvConfig& env,

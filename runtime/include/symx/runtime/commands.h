@@ -21,6 +21,7 @@ struct RunOptions {
 
 int RunCommand(const std::string& config_path, const RunOptions& options);
 int PluginsCommand(const std::string& config_path);  // empty path: search path only
+int TasksCommand();  // the task registry: sizes, config keys, metrics, presets
 // only: a plugin name or composition label ("a+b"); empty = all of them
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options);
 // `symx train`: the A2C trainer of models/ (models/include/symx/models/train_command.h)

@@ -20,9 +20,9 @@ struct EpisodeResult {
   int episode = 0;
   uint64_t seed = 0;
   double episode_return = 0.0;
-  double min_distance = 0.0;    // closest EE-goal distance over the episode (m)
-  double final_distance = 0.0;  // at the last step (m)
-  bool success = false;         // min_distance <= 50 mm
+  std::vector<double> metrics;  // the task's per-episode metrics (TaskSpec::metrics), e.g. for
+                                // widowx_reach min_distance and final_distance (m)
+  bool success = false;         // by the task's definition (widowx_reach: min_distance <= 50 mm)
   std::vector<int> wins;        // steps won per candidate (identity first); empty when the
                                 // policy averages all views (no view chose the action)
   double mean_value_gap = 0.0;  // mean over steps of V(chosen) - V(identity); NaN when averaged
@@ -33,6 +33,7 @@ struct JobResult {
   std::string model_file;
   std::string policy;
   std::vector<std::string> candidate_labels;  // identity first
+  std::vector<std::string> metric_names;      // the task's TaskSpec::metrics
   std::vector<EpisodeResult> episodes;
   ChooseMode choose = ChooseMode::kValue;  // kAverage*: wins and value gap are not recorded
 };
@@ -42,7 +43,7 @@ class Interrupted : public std::runtime_error {
   Interrupted() : std::runtime_error("interrupted") {}
 };
 
-// Runs env.episodes episodes; checks `stop` between steps and throws
+// Runs env.episodes episodes of env.task; checks `stop` between steps and throws
 // Interrupted when it is set. A failing model or plugin, or a NaN action,
 // throws std::runtime_error "policy 'p', episode(s) E, step T: <cause>". `on_steps` (optional) is told how many control
 // steps were done, for progress displays.

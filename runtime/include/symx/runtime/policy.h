@@ -51,6 +51,9 @@ class SymmetryPolicy {
   SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim, int act_dim,
                  float action_low = -std::numeric_limits<float>::infinity(),
                  float action_high = std::numeric_limits<float>::infinity());
+  // The same with bounds per action component (a task's spec), act_dim each.
+  SymmetryPolicy(std::vector<Candidate> candidates, ChooseMode mode, int obs_dim, int act_dim,
+                 std::vector<float> action_low, std::vector<float> action_high);
 
   const std::vector<Candidate>& candidates() const { return candidates_; }  // identity first
   int num_candidates() const { return static_cast<int>(candidates_.size()); }
@@ -76,7 +79,7 @@ class SymmetryPolicy {
   ChooseMode mode_;
   std::string name_;
   int obs_dim_, act_dim_;
-  float action_low_, action_high_;
+  std::vector<float> action_low_, action_high_;  // act_dim each
   std::vector<std::vector<int>> rows_of_;  // per candidate, the rows it won this step
   std::vector<int> all_rows_;
   std::vector<float> mapped_;

@@ -7,11 +7,13 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "symx/envs/widowx_reach.h"
+#include "symx/envs/task.h"
+#include "symx/envs/widowx_task.h"
 #include "symx/runtime/policy.h"
 #include "symx/runtime/statistics.h"
 #include "symx/runtime/yaml_reader.h"
@@ -19,8 +21,8 @@
 namespace symx {
 
 struct EnvConfig {
-  std::string task = "widowx_reach";
-  WidowXReachOptions options;  // start mode and base range
+  // the configured task (`task:` and its own keys); widowx_reach, fixed start, by default
+  std::shared_ptr<const Task> task = std::make_shared<const WidowXReachTask>();
   int episodes = 100;          // per model and policy
   uint64_t seed = 0;           // episode k of every job uses stream (seed, k): paired comparisons
   int batch = 0;               // episodes stepped in lockstep; 0 = all of them

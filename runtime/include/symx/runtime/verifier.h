@@ -1,5 +1,5 @@
 // Checks that a plugin (or a composition of plugins) really is a symmetry of
-// the WidowX reach task, on many sampled states:
+// a task (envs/task.h: the config's env.task), on many sampled states:
 //  - realizable: the transformed observation is one the environment produces
 //    (put the environment into the state it encodes and compare);
 //  - equivariant: stepping the transformed state with an action gives the
@@ -12,18 +12,20 @@
 //    Reported, and judged only with judge_distribution;
 //  - batch consistency: every transform called on batches of several sizes,
 //    rows shuffled, gives each row its single-row result, all finite.
-// Interior states keep every joint 0.1 rad from the +-3.2 clip; near-clip
-// states put q1 within one step of it, where rotation stops being exact.
+// The task samples the states: interior ones keep away from every clip
+// (widowx_reach: every joint 0.1 rad from the +-3.2 clip); near-clip ones put
+// it where a clip may bite (q1 within one step of it, where rotation stops
+// being exact).
 // Start states (the task's reset) and states a model visits are judged too.
 #pragma once
 
-#include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
-#include "symx/envs/widowx_reach.h"
-#include "symx/envs/widowx_spec.h"
+#include "symx/envs/task.h"
+#include "symx/envs/widowx_task.h"
 #include "symx/runtime/plugin_loader.h"
 
 namespace symx {
@@ -37,7 +39,8 @@ struct VerifyOptions {
   // env.batch, else env.episodes), capped at kMaxVerifyBatch
   int run_batch = 100;
   bool judge_distribution = false;  // "in distribution" decides PASS/FAIL (default: warned)
-  WidowXReachOptions task;          // start mode and base range: which starts the reset produces
+  // the task and its options (e.g. start mode: which starts the reset produces)
+  std::shared_ptr<const Task> task = std::make_shared<const WidowXReachTask>();
   bool json = false;                // report as one JSON object (verify_command)
   bool isolate = false;             // run plugins in a child process (not yet wired)
   std::string model;                // roll out this model's base policy and check the visited states
@@ -53,18 +56,17 @@ struct CheckResult {
   double max_residual = 0;
   std::vector<double> per_index;          // max residual per observation (or action) index
   int worst_index = -1;                   // -1: nothing was checked
-  // the worst state: joints, goal and the action tried
-  std::array<double, kNumJoints> worst_q{};
-  std::array<double, 3> worst_goal{};
-  std::array<float, kActDim> worst_action{};
+  // the worst state (the task's state vector, TaskSpec::state_blocks) and the action tried
+  std::vector<double> worst_state;
+  std::vector<float> worst_action;
   std::string worst_detail;               // batch consistency: which call, batch size and row
 };
 
-// A state of the task and the action verify tries there.
+// A state of the task (TaskSpec::state_blocks, e.g. joints then goal) and the
+// action verify tries there.
 struct TaskState {
-  std::array<double, kNumJoints> q{};
-  std::array<double, 3> goal{};
-  std::array<float, kActDim> action{};
+  std::vector<double> state;
+  std::vector<float> action;
 };
 
 // States the task really visits (starts of its reset, or a model's rollouts).
@@ -96,7 +98,7 @@ VerifyReport VerifySymmetry(const std::string& label, const std::vector<const Sy
 
 // The first `count` start states of the task's reset for run seed `seed`
 // (episode k = start of episode k), each with an action drawn from [-2.5, 2.5].
-TaskStateSet StartStates(const WidowXReachOptions& task, uint64_t seed, int count);
+TaskStateSet StartStates(const Task& task, uint64_t seed, int count);
 
 // The batch sizes batch consistency uses for these options (sorted, unique).
 std::vector<int> VerifyBatchSizes(const VerifyOptions& options);
@@ -110,11 +112,11 @@ CheckResult CheckBatchConsistency(const std::vector<const SymmetryTransform*>& c
 // Human-readable report (verify_report.cc).
 std::string FormatReport(const VerifyReport& report, const VerifyOptions& options);
 // One transform as a JSON object (the "transforms" items of `symx verify --json`).
-std::string ReportJson(const VerifyReport& report);
+std::string ReportJson(const VerifyReport& report, const TaskSpec& spec);
 // The whole `symx verify --json` object: settings, every transform, verdict.
 std::string VerifyJson(const std::string& config, const VerifyOptions& options,
                        const std::vector<VerifyReport>& reports, int exit_status);
 // "obs[5] ee-goal z", "action[0]", "reward", "-" (nothing checked)
-std::string IndexName(const CheckResult& check);
+std::string IndexName(const CheckResult& check, const TaskSpec& spec);
 
 }  // namespace symx

@@ -1,0 +1,29 @@
+#!/usr/bin/env bash
+# Reruns Experiments 1 and 2 on the 200 shipped models and compares summary.json
+# and episodes.csv, byte for byte (the checkout's path replaced by <root>), with
+# the digests in tests/data/experiment_digests.txt, taken on main at 1e53c2a
+# before tasks became a registry (docs/tasks.md). A refactor of the engine must
+# keep them; a change that means to alter results updates the digests and says
+# why. Not part of ctest: LibTorch's float results may differ on another CPU.
+#   bash scripts/check_experiments_unchanged.sh [BUILD_DIR]     (about 90 s on 2 cores)
+set -euo pipefail
+root=$(cd "$(dirname "$0")/.." && pwd)
+build=${1:-$root/build}
+out=$(mktemp -d)
+trap 'rm -rf "$out"' EXIT
+status=0
+for e in 1 2; do
+  "$build/bin/symx" run --no-progress --no-figures --fresh -o "$out/experiment$e" \
+    "$root/configs/experiment$e.yaml" > "$out/experiment$e.log"
+  for f in summary.json episodes.csv; do
+    want=$(awk -v k="experiment$e/$f" '$1 == k {print $2}' "$root/tests/data/experiment_digests.txt")
+    got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | sha256sum | cut -d' ' -f1)
+    if [ "$got" = "$want" ]; then
+      echo "experiment$e/$f: unchanged"
+    else
+      echo "experiment$e/$f: CHANGED (sha256 $got, expected $want)"
+      status=1
+    fi
+  done
+done
+exit $status
