@@ -59,7 +59,8 @@ add_library(symx_runtime STATIC
   src/verifier.cc
   src/verify_batch.cc
   src/verify_report.cc
-  src/verify_command.cc)
+  src/verify_command.cc
+  src/import_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_runtime PUBLIC symx_common symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
@@ -74,6 +75,12 @@ install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_results.py
   ${CMAKE_BINARY_DIR}/share/symx/plot_results.py COPYONLY)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)
+# symx import sb3 runs <prefix>/share/symx/sb3/import_sb3.py (build and install trees alike)
+set(SYMX_SB3_IMPORTER import_sb3.py safe_pickle.py sb3_zip.py vecnormalize.py networks.py policies.py)
+foreach(file ${SYMX_SB3_IMPORTER})
+  configure_file(${PROJECT_SOURCE_DIR}/models/tools/sb3/${file} ${CMAKE_BINARY_DIR}/share/symx/sb3/${file} COPYONLY)
+  install(FILES ${PROJECT_SOURCE_DIR}/models/tools/sb3/${file} DESTINATION ${CMAKE_INSTALL_DATADIR}/symx/sb3)
+endforeach()
 
 # isolate: true: a plugin instance in a child process (docs/isolation.md). The
 # server has no LibTorch; the host finds it at <bin>/../libexec/symx.

@@ -125,3 +125,16 @@ add_dependencies(render_test symx_plugin_reflection symx)
 add_test(NAME fault_corpus
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fault_corpus_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(fault_corpus PROPERTIES TIMEOUT 1500)
+
+# symx import sb3 (models/tools/sb3, docs/models.md): real SB3 files (tests/data/sb3)
+# imported through the binary, checked against NumPy; hostile and broken files
+add_test(NAME Sb3Import.AgainstNumpyAndHostileFiles
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sb3_import_test.py $<TARGET_FILE:symx>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/sb3)
+set_tests_properties(Sb3Import.AgainstNumpyAndHostileFiles PROPERTIES TIMEOUT 900)
+# ... and the imported files through the real loader
+symx_add_test(sb3_import_test SOURCES sb3_import_test.cc LIBS symx_model)
+target_include_directories(sb3_import_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(sb3_import_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>"
+  SYMX_SB3_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data/sb3")
+add_dependencies(sb3_import_test symx)

@@ -155,6 +155,15 @@ int main(int argc, char** argv) {
   render->add_flag("--ghost", render_options.ghost, "also draw the winning view's arm and goal, translucent");
   render->add_flag("--no-progress", render_no_progress, "no progress line");
 
+  // symx import sb3 (models/tools/sb3, docs/models.md)
+  symx::ImportSb3Options import_options;
+  auto* import = app.add_subcommand("import", "convert a model file of another library into symx's model contract");
+  import->require_subcommand(1, 1);
+  auto* import_sb3 = import->add_subcommand("sb3", "a Stable-Baselines3 .zip (A2C, PPO, SAC, TD3, DDPG) as TorchScript + JSON sidecar");
+  import_sb3->add_option("model", import_options.model, "SB3 model .zip")->required();
+  import_sb3->add_option("--vecnormalize", import_options.vecnormalize, "VecNormalize pickle (vecnormalize.pkl)");
+  import_sb3->add_option("-o,--output", import_options.output, "OUT.pt (sidecar OUT.json beside it)")->required();
+
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
   std::vector<std::string> names = {"run", "verify", "plugins", "train", "render"};  // workflow order
@@ -227,6 +236,17 @@ int main(int argc, char** argv) {
   if (*train) {
     symx::UseSingleThreadedTorch();
     return symx::RunTrainCommand(train_config, !train_no_progress);
+  }
+  if (*import) {
+    const std::string& out = import_options.output;
+    if (import_options.model.empty()) return UsageError("MODEL: expected an SB3 .zip, got ''", "import sb3");
+    if (import_sb3->count("--vecnormalize") > 0 && import_options.vecnormalize.empty()) {
+      return UsageError("--vecnormalize: expected a VecNormalize pickle, got ''", "import sb3");
+    }
+    if (out.size() < 4 || out.compare(out.size() - 3, 3, ".pt") != 0) {
+      return UsageError("--output: expected a .pt file name, got '" + out + "'", "import sb3");
+    }
+    return symx::ImportSb3Command(import_options);
   }
   if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
   if (*render) {

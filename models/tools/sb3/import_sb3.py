@@ -72,6 +72,8 @@ def build(model_path, vn_path):
     except ImportFailure as e:
         raise ImportFailure(model_path + ": " + str(e))
     module.eval()
+    for p in module.parameters():
+        p.requires_grad_(False)  # an inference model
     try:
         scripted = torch.jit.script(module)
     except Exception as e:  # a bug here, not in the file

@@ -86,8 +86,33 @@ def _load_state_dict(raw, member):
     return {k: v.detach().to(torch.float32) for k, v in state.items()}
 
 
+def _check_ends_with_directory(path):
+    """A truncated file can still hold an end-of-central-directory record: that of a
+    zip stored inside it (a zip-format .pth). SB3's archive's record ends the file."""
+    with open(path, "rb") as stream:
+        stream.seek(0, 2)
+        size = stream.tell()
+        stream.seek(max(0, size - (1 << 16) - 22))
+        tail = stream.read()
+    at = tail.rfind(b"PK\x05\x06")
+    if at < 0 or len(tail) - at < 22:
+        raise ImportFailure("not a readable zip archive (no end-of-central-directory record: truncated or not a zip)")
+    comment = int.from_bytes(tail[at + 20:at + 22], "little")
+    offset = int.from_bytes(tail[at + 16:at + 20], "little")
+    directory = int.from_bytes(tail[at + 12:at + 16], "little")
+    if at + 22 + comment != len(tail) or (offset != 0xFFFFFFFF and offset + directory != size - (len(tail) - at)):
+        raise ImportFailure("not a readable zip archive (its end-of-central-directory record does not end the file: "
+                            "truncated or damaged)")
+
+
 def read_sb3_zip(path):
     f = Sb3File()
+    try:
+        _check_ends_with_directory(path)
+    except FileNotFoundError:
+        raise ImportFailure("no such file")
+    except OSError as e:
+        raise ImportFailure("cannot read (" + (e.strerror or str(e)) + ")")
     try:
         archive = zipfile.ZipFile(path)
     except FileNotFoundError:

@@ -23,6 +23,15 @@ int RunCommand(const std::string& config_path, const RunOptions& options);
 int PluginsCommand(const std::string& config_path);  // empty path: search path only
 // only: a plugin name or composition label ("a+b"); empty = all of them
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options);
+// `symx import sb3 MODEL.zip [--vecnormalize FILE] -o OUT.pt` (docs/models.md):
+// runs share/symx/sb3/import_sb3.py; one line on stderr on failure
+struct ImportSb3Options {
+  std::string model;         // the SB3 .zip
+  std::string vecnormalize;  // VecNormalize pickle (empty: none)
+  std::string output;        // OUT.pt; the sidecar OUT.json goes beside it
+};
+int ImportSb3Command(const ImportSb3Options& options);
+std::string Sb3ImportScriptPath();  // empty if not found
 // `symx train`: the A2C trainer of models/ (models/include/symx/models/train_command.h)
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
