@@ -32,10 +32,10 @@ void ExpectUsage(const std::string& args, const std::string& line) {
 }
 
 TEST(Cli, UnknownSubcommandNamesItAndTheKnownOnes) {
-  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render) (see symx --help)");
-  ExpectUsage("", "symx: a subcommand is required (have: run, verify, plugins, train, render) (see symx --help)");
+  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render, import) (see symx --help)");
+  ExpectUsage("", "symx: a subcommand is required (have: run, verify, plugins, train, render, import) (see symx --help)");
   ExpectUsage("help frobnicate",
-              "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render) (see symx --help)");
+              "symx: unknown subcommand 'frobnicate' (have: run, verify, plugins, train, render, import) (see symx --help)");
 }
 
 TEST(Cli, HelpPrintsHelp) {
@@ -52,6 +52,16 @@ TEST(Cli, UsageErrorsPointToTheSubcommandsHelp) {
   ExpectUsage("run", "symx: config is required (see symx run --help)");
   ExpectUsage("verify", "symx: config is required (see symx verify --help)");
   ExpectUsage("run x.yaml --bogus", "symx: The following argument was not expected: --bogus (see symx run --help)");
+}
+
+TEST(Cli, ImportNamesTheFormatAndPointsToItsHelp) {
+  ExpectUsage("import", "symx: import: expected a model format (have: sb3) (see symx import --help)");
+  ExpectUsage("import keras m.h5", "symx: import: unknown model format 'keras' (have: sb3) (see symx import --help)");
+  ExpectUsage("import sb3 -o m.pt", "symx: model is required (see symx import sb3 --help)");
+  ExpectUsage("import sb3 m.zip -o m.onnx",
+              "symx: --output: expected a .pt file name, got 'm.onnx' (see symx import sb3 --help)");
+  ExpectUsage("import sb3 m.zip -o m.pt --vecnormalize ''",
+              "symx: --vecnormalize: expected a VecNormalize pickle, got '' (see symx import sb3 --help)");
 }
 
 TEST(Cli, IntegerOptionsSayWhatTheyExpect) {

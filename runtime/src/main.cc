@@ -195,7 +195,17 @@ int main(int argc, char** argv) {
   if (!first.empty() && first[0] != '-' && !known(first)) {
     return UsageError("unknown subcommand '" + first + "' " + have, "");
   }
-  const std::string subcommand = known(first) ? first : "";
+  std::string subcommand = known(first) ? first : "";
+  if (first == "import") {  // a nested subcommand: symx import FORMAT
+    const std::string format = argc > 2 ? argv[2] : "";
+    if (format == "sb3") {
+      subcommand = "import sb3";
+    } else if (format.empty() || format[0] != '-') {
+      return UsageError(format.empty() ? "import: expected a model format (have: sb3)"
+                                       : "import: unknown model format '" + format + "' (have: sb3)",
+                        "import");
+    }
+  }
 
   try {
     app.parse(argc, argv);
