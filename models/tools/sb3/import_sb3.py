@@ -18,8 +18,13 @@ import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))  # run with python3 -I
 
-import numpy  # noqa: E402
-import torch  # noqa: E402
+try:
+    import numpy  # noqa: E402
+    import torch  # noqa: E402
+except ImportError as e:
+    print(sys.executable + " has no module " + str(e.name) +
+          ": install Debian's python3-torch and python3-numpy (scripts/setup.sh)", file=sys.stderr)
+    sys.exit(1)
 
 from networks import Normalizer  # noqa: E402
 from policies import actor_critic, actor_q, algorithm  # noqa: E402
