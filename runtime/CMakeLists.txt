@@ -76,7 +76,8 @@ configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_results.py
   ${CMAKE_BINARY_DIR}/share/symx/plot_results.py COPYONLY)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_results.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)
 # symx import sb3 runs <prefix>/share/symx/sb3/import_sb3.py (build and install trees alike)
-set(SYMX_SB3_IMPORTER import_sb3.py safe_pickle.py sb3_zip.py vecnormalize.py networks.py policies.py)
+set(SYMX_SB3_IMPORTER import_sb3.py import_errors.py safe_pickle.py torch_scan.py sb3_zip.py vecnormalize.py
+  networks.py policies.py)
 foreach(file ${SYMX_SB3_IMPORTER})
   configure_file(${PROJECT_SOURCE_DIR}/models/tools/sb3/${file} ${CMAKE_BINARY_DIR}/share/symx/sb3/${file} COPYONLY)
   install(FILES ${PROJECT_SOURCE_DIR}/models/tools/sb3/${file} DESTINATION ${CMAKE_INSTALL_DATADIR}/symx/sb3)

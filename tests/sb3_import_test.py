@@ -359,12 +359,17 @@ class Sb3Import(unittest.TestCase):
             def __reduce__(self):
                 return (os.system, ("touch " + marker,))
 
-        m = zip_members(data(PPO_ZIP))
-        m["policy.pth"] = torch_bytes({"log_std": Evil()})
-        path = os.path.join(self.dir, "evil.zip")
-        write_zip(path, m)
-        self.refused(path, "evil.zip: policy.pth: not a weights-only state dict")
-        self.assertFalse(os.path.exists(marker))
+        for zip_format in (True, False):  # torch's zip format and the legacy one (SB3 2020 files)
+            with self.subTest(zip_format=zip_format):
+                m = zip_members(data(PPO_ZIP))
+                b = io.BytesIO()
+                torch.save({"log_std": Evil()}, b, _use_new_zipfile_serialization=zip_format)
+                m["policy.pth"] = b.getvalue()
+                path = os.path.join(self.dir, "evil.zip")
+                write_zip(path, m)
+                # refused before torch.load sees it (torch 1.13's weights_only has known bypasses)
+                self.refused(path, "evil.zip: policy.pth: unexpected global posix.system")
+                self.assertFalse(os.path.exists(marker))
 
     def test_truncated_zip(self):
         with open(data(A2C_ZIP), "rb") as f:

@@ -15,10 +15,8 @@ import numpy
 import torch
 
 import safe_pickle
-
-
-class ImportFailure(Exception):
-    """One line naming the part: 'policy.pth: ...', 'data: observation_space: ...'."""
+import torch_scan
+from import_errors import ImportFailure
 
 
 class Box:
@@ -76,6 +74,7 @@ def _space(entry, part):
 
 
 def _load_state_dict(raw, member):
+    torch_scan.check_torch_file(raw, member)  # before torch.load: its weights_only has known bypasses
     try:
         state = torch.load(io.BytesIO(raw), map_location="cpu", weights_only=True)
     except Exception as e:

@@ -1,0 +1,5 @@
+"""The importer's one error type."""
+
+
+class ImportFailure(Exception):
+    """One line naming the part: 'policy.pth: ...', 'data: observation_space: ...'."""
