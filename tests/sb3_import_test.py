@@ -12,11 +12,13 @@ no output file, and must run nothing.
   sb3_import_test.py SYMX_BINARY DATA_DIR      (ctest -R Sb3Import)
 """
 import base64
+import collections
 import hashlib
 import io
 import json
 import os
 import pickle
+import re
 import shutil
 import struct
 import subprocess
@@ -339,6 +341,34 @@ class Sb3Import(unittest.TestCase):
         with open(self.evil_vecnormalize(b"os\nsystem", "touch " + marker, b"types\nSimpleNamespace"), "rb") as f:
             pickle.loads(f.read())
         self.assertTrue(os.path.exists(marker))
+
+    def test_restricted_unpickler_reads_data_of_every_protocol_and_refuses_code(self):
+        sys.path.insert(0, os.path.join(os.path.dirname(SYMX), "..", "share", "symx", "sb3"))  # the installed script's
+        import safe_pickle
+        value = {"x": np.arange(5.0), "s": {1, 2}, "f": np.float64(3), "q": collections.deque([1]),
+                 "o": collections.OrderedDict(a=1), "b": b"\x00\xff"}
+        for proto in range(0, pickle.HIGHEST_PROTOCOL + 1):
+            with self.subTest(protocol=proto):
+                got = safe_pickle.loads(pickle.dumps(value, protocol=proto))
+                np.testing.assert_array_equal(got["x"], value["x"])
+                self.assertEqual((got["s"], got["f"], got["q"], got["o"], got["b"]),
+                                 (value["s"], value["f"], value["q"], value["o"], value["b"]))
+        marker = os.path.join(self.dir, "pwned")
+        for evil, cls in [(b"c__builtin__\neval\n(S'open(%r, \"w\")'\ntR." % marker.encode(), "builtins.eval"),
+                          (b"cos\nsystem\n(S'touch %s'\ntR." % marker.encode(), "os.system"),
+                          (b"ccopyreg\n_reconstructor\n.", "copyreg._reconstructor"),
+                          (b"ccloudpickle.cloudpickle\n_make_function\n.", "cloudpickle.cloudpickle._make_function")]:
+            with self.subTest(cls=cls):
+                with self.assertRaisesRegex(safe_pickle.UnsafePickle, "unexpected class " + re.escape(cls)):
+                    safe_pickle.loads(evil)
+        with self.assertRaisesRegex(safe_pickle.UnsafePickle, "rot13"):
+            safe_pickle.loads(b"c_codecs\nencode\n(S'x'\nS'rot13'\ntR.")
+        self.assertFalse(os.path.exists(marker))
+        with open(data(A2C_VN), "rb") as f:
+            vn = safe_pickle.loads(f.read())
+        self.assertEqual(safe_pickle.class_name(vn), "stable_baselines3.common.vec_env.vec_normalize.VecNormalize")
+        self.assertEqual(safe_pickle.class_name(vn.observation_space), "gymnasium.spaces.box.Box")
+        np.testing.assert_array_equal(vn.observation_space.high, np.array([1, 1, 8], dtype=np.float32))
 
     def test_serialized_space_calling_os_system_is_refused(self):
         marker = os.path.join(self.dir, "pwned")

@@ -35,7 +35,15 @@ _NUMPY_CALLABLES = {
     ("numpy.core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
     ("numpy.core.numeric", "_frombuffer"),
 }
+def _latin1_encode(text, encoding="latin1"):
+    # protocol 2 writes bytes as _codecs.encode(str, 'latin1'); no other codec is accepted
+    if encoding not in ("latin1", "latin-1") or not isinstance(text, str):
+        raise UnsafePickle("unexpected _codecs.encode(..., %r)" % (encoding,))
+    return text.encode("latin1")
+
+
 _CONTAINERS = {
+    ("_codecs", "encode"): _latin1_encode,
     ("collections", "deque"): collections.deque,
     ("collections", "OrderedDict"): collections.OrderedDict,
     ("builtins", "set"): set,
@@ -78,6 +86,8 @@ def _inert(module, name):
 
 class RestrictedUnpickler(pickle.Unpickler):
     def find_class(self, module, name):
+        if module == "__builtin__":  # protocol 2 names Python 2's module
+            module = "builtins"
         canonical = module.replace("numpy._core", "numpy.core")
         if (canonical, name) in _NUMPY_CALLABLES:
             return getattr(_numpy_module(module) if module != "numpy" else numpy, name)

@@ -19,6 +19,9 @@ import torch_scan
 from import_errors import ImportFailure
 
 
+MAX_MEMBER_BYTES = 1 << 30  # what is read of a member is held in memory
+
+
 class Box:
     def __init__(self, low, high):
         self.low = numpy.asarray(low, dtype=numpy.float64).reshape(-1)
@@ -129,6 +132,10 @@ def read_sb3_zip(path):
             except Exception as e:  # zlib.error, NotImplementedError (compression)
                 raise ImportFailure(member + ": cannot read it from the archive (" + type(e).__name__ + ")")
 
+        for info in archive.infolist():
+            if info.file_size > MAX_MEMBER_BYTES:
+                raise ImportFailure(info.filename + ": " + str(info.file_size) + " bytes, more than an MLP policy's " +
+                                    str(MAX_MEMBER_BYTES) + " (refused)")
         for needed in ("data", "policy.pth"):
             if needed not in f.members:
                 raise ImportFailure("no " + needed + " in the archive (an SB3 model .zip has data and policy.pth)")
