@@ -268,6 +268,22 @@ class Sb3Import(unittest.TestCase):
         self.assertEqual(side["net_arch"], {"shared": [32], "pi": [16], "vf": [8]})
         self.assertEqual(side["activation"], "ReLU")
 
+    def test_old_gsde_feature_extractor_does_not_change_the_action(self):
+        m = zip_members(data(PPO_ZIP))
+        sd = torch.load(io.BytesIO(m["policy.pth"]), map_location="cpu", weights_only=True)
+        plain = {k: v.double().numpy() for k, v in sd.items()}
+        sd["sde_features_extractor.0.weight"], sd["sde_features_extractor.0.bias"] = torch.ones(8, 9), torch.ones(8)
+        sd["log_std"] = torch.zeros(8, 6)
+        m["policy.pth"] = torch_bytes(sd)
+        path = os.path.join(self.dir, "sde.zip")
+        write_zip(path, m)
+        model, side = self.imported(path)
+        obs = self.rng.normal(size=(500, 9)).astype(np.float32)
+        pi = np.tanh(linear(np.tanh(linear(obs.astype(np.float64), plain, "mlp_extractor.policy_net.0.")), plain,
+                            "mlp_extractor.policy_net.2."))
+        close(self, model.act(torch.from_numpy(obs)).numpy(), linear(pi, plain, "action_net."), "gSDE act = mean")
+        self.assertTrue(side["use_sde"])
+
     def td3_zip(self, n_critics, ddpg):
         m = zip_members(data(SAC_ZIP))
         g = torch.Generator().manual_seed(5)

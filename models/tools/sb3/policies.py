@@ -67,7 +67,8 @@ def actor_critic(f, norm):
     sd.use("log_std")
     use_sde = bool(f.data.get("use_sde", False)) or f.state["log_std"].dim() == 2
     squash = bool(policy_kwargs(f.data).get("squash_output", False))
-    sd.check_all_used()
+    # gSDE's own latent (SB3 <= 1.6) feeds only the exploration noise, never the mean
+    sd.check_all_used(ignored_prefixes=("sde_features_extractor.",))
     low, high = _bounds(f, squash)
     module = Sb3ActorCritic(norm, shared, pi, vf, action_net, value_net, squash, low, high)
     facts = {
