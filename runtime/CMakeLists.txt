@@ -52,6 +52,8 @@ add_library(symx_runtime STATIC
   src/evaluator.cc
   src/results.cc
   src/results_statistics.cc
+  src/results_folder.cc
+  src/compare_command.cc
   src/figures.cc
   src/worker_pool.cc
   src/run_command.cc

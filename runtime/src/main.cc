@@ -155,6 +155,15 @@ int main(int argc, char** argv) {
   render->add_flag("--ghost", render_options.ghost, "also draw the winning view's arm and goal, translucent");
   render->add_flag("--no-progress", render_no_progress, "no progress line");
 
+  // symx compare (compare_command.cc, docs/statistics.md)
+  std::string compare_a, compare_b;
+  symx::CompareOptions compare_options;
+  auto* compare = app.add_subcommand("compare", "compare two results folders of symx run (B - A, paired by model and episode)");
+  compare->add_option("results_a", compare_a, "results folder A")->required();
+  compare->add_option("results_b", compare_b, "results folder B")->required();
+  compare->add_option("--policy", compare_options.policies, "compare only this policy (repeatable)");
+  compare->add_flag("--json", compare_options.json, "one JSON object on stdout");
+
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
   std::vector<std::string> names = {"run", "verify", "plugins", "train", "render"};  // workflow order
@@ -211,6 +220,11 @@ int main(int argc, char** argv) {
       return UsageError("--output: expected a results folder, got ''", "run");
     }
   }
+  if (*compare) {
+    for (const std::string& name : compare_options.policies) {
+      if (name.empty()) return UsageError("--policy: expected a policy name, got ''", "compare");
+    }
+  }
   if (*verify) {
     // an empty value would silently mean "not given"
     if (verify->count("--plugin") > 0 && verify_only.empty()) {
@@ -223,6 +237,7 @@ int main(int argc, char** argv) {
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);
+  if (*compare) return symx::CompareCommand(compare_a, compare_b, compare_options);
   if (*plugins) return symx::PluginsCommand(plugins_config);
   if (*train) {
     symx::UseSingleThreadedTorch();

@@ -23,7 +23,22 @@ std::string EstimatesJson(const stats::Estimates& e) {
          ", \"iqm_ci\": " + Json(e.iqm_ci) + "}";
 }
 
-std::string MetricJson(const MetricComparison& m) {
+std::string Signed(double v, const stats::Interval& ci) {
+  char buf[96];
+  std::snprintf(buf, sizeof(buf), "%+.2f [%+.2f, %+.2f]", v, ci.lo, ci.hi);
+  return buf;
+}
+
+}  // namespace
+
+std::string PValue(double p) {
+  if (std::isnan(p)) return "-";
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), p >= 0.001 ? "%.3f" : "%.1e", p);
+  return buf;
+}
+
+std::string MetricComparisonJson(const MetricComparison& m) {
   return "{\"difference\": " + EstimatesJson(m.difference) +
          ", \"wilcoxon\": {\"statistic\": " + JsonNumber(m.wilcoxon.statistic) + ", \"r_plus\": " +
          JsonNumber(m.wilcoxon.r_plus) + ", \"nonzero\": " + std::to_string(m.wilcoxon.n) + ", \"method\": " +
@@ -35,8 +50,8 @@ std::string MetricJson(const MetricComparison& m) {
          ", \"probability_of_improvement_ci\": " + Json(m.improvement.ci) + "}";
 }
 
-void Compare(const std::vector<double>& x, const std::vector<double>& y, const stats::BootstrapOptions& options,
-             const std::string& stream, MetricComparison* m) {
+void CompareMetric(const std::vector<double>& x, const std::vector<double>& y,
+                   const stats::BootstrapOptions& options, const std::string& stream, MetricComparison* m) {
   const std::vector<double> d = stats::Differences(x, y);
   m->difference = stats::EstimateWithIntervals(d, options, stats::StreamSeed(options.seed, stream + "/difference"));
   m->wilcoxon = stats::Wilcoxon(d);
@@ -45,20 +60,25 @@ void Compare(const std::vector<double>& x, const std::vector<double>& y, const s
       x, y, options, stats::StreamSeed(options.seed, stream + "/improvement"));
 }
 
-std::string PValue(double p) {
-  if (std::isnan(p)) return "-";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), p >= 0.001 ? "%.3f" : "%.1e", p);
-  return buf;
+// Holm over the comparisons of the same model set, for each metric and test separately
+void AdjustHolm(std::vector<Comparison>* comparisons) {
+  std::map<std::string, std::vector<Comparison*>> families;
+  for (Comparison& c : *comparisons) families[c.model_set].push_back(&c);
+  for (auto& [set, family] : families) {
+    for (MetricComparison Comparison::*metric : {&Comparison::success, &Comparison::reward}) {
+      std::vector<double> w, sign;
+      for (const Comparison* c : family) {
+        w.push_back((c->*metric).wilcoxon.p);
+        sign.push_back((c->*metric).sign.p);
+      }
+      const std::vector<double> w_holm = stats::Holm(w), sign_holm = stats::Holm(sign);
+      for (std::size_t i = 0; i < family.size(); ++i) {
+        (family[i]->*metric).wilcoxon_p_holm = w_holm[i];
+        (family[i]->*metric).sign_p_holm = sign_holm[i];
+      }
+    }
+  }
 }
-
-std::string Signed(double v, const stats::Interval& ci) {
-  char buf[96];
-  std::snprintf(buf, sizeof(buf), "%+.2f [%+.2f, %+.2f]", v, ci.lo, ci.hi);
-  return buf;
-}
-
-}  // namespace
 
 void AddStatistics(RunSummary* s) {
   const stats::BootstrapOptions& options = s->statistics;
@@ -94,28 +114,11 @@ void AddStatistics(RunSummary* s) {
     }
     Comparison c{g.model_set, g.policy, s->baseline, static_cast<int>(xs.size()), {}, {}};
     const std::string stream = g.model_set + "/" + g.policy + "/vs/" + s->baseline;
-    Compare(xs, ys, options, stream + "/success", &c.success);
-    Compare(xr, yr, options, stream + "/return", &c.reward);
+    CompareMetric(xs, ys, options, stream + "/success", &c.success);
+    CompareMetric(xr, yr, options, stream + "/return", &c.reward);
     s->comparisons.push_back(std::move(c));
   }
-  // Holm over the policies compared with the baseline on the same model set,
-  // for each metric and test separately
-  std::map<std::string, std::vector<Comparison*>> families;
-  for (Comparison& c : s->comparisons) families[c.model_set].push_back(&c);
-  for (auto& [set, family] : families) {
-    for (MetricComparison Comparison::*metric : {&Comparison::success, &Comparison::reward}) {
-      std::vector<double> w, sign;
-      for (const Comparison* c : family) {
-        w.push_back((c->*metric).wilcoxon.p);
-        sign.push_back((c->*metric).sign.p);
-      }
-      const std::vector<double> w_holm = stats::Holm(w), sign_holm = stats::Holm(sign);
-      for (std::size_t i = 0; i < family.size(); ++i) {
-        (family[i]->*metric).wilcoxon_p_holm = w_holm[i];
-        (family[i]->*metric).sign_p_holm = sign_holm[i];
-      }
-    }
-  }
+  AdjustHolm(&s->comparisons);
 }
 
 std::string GroupStatisticsJson(const GroupSummary& g) {
@@ -141,8 +144,8 @@ std::string RunStatisticsJson(const RunSummary& s) {
     const Comparison& c = s.comparisons[i];
     out += std::string(i ? "," : "") + "\n    {\"model_set\": " + JsonString(c.model_set) + ", \"policy\": " +
            JsonString(c.policy) + ", \"baseline\": " + JsonString(c.baseline) + ", \"paired_models\": " +
-           std::to_string(c.paired_models) + ",\n     \"success_percent\": " + MetricJson(c.success) +
-           ",\n     \"return\": " + MetricJson(c.reward) + "}";
+           std::to_string(c.paired_models) + ",\n     \"success_percent\": " + MetricComparisonJson(c.success) +
+           ",\n     \"return\": " + MetricComparisonJson(c.reward) + "}";
   }
   return out + (s.comparisons.empty() ? "],\n" : "\n  ],\n");
 }

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "symx/runtime/results.h"
 
@@ -10,6 +11,18 @@ namespace symx {
 
 // Fills every group's estimates and profile, and the comparisons with the baseline.
 void AddStatistics(RunSummary* summary);
+
+// One metric of x against y, paired by index (x[i] and y[i] are the same model):
+// d = x - y with bootstrap intervals, Wilcoxon, sign test, P(x > y). `stream`
+// names the estimate (StreamSeed). The Holm fields are left to AdjustHolm.
+void CompareMetric(const std::vector<double>& x, const std::vector<double>& y,
+                   const stats::BootstrapOptions& options, const std::string& stream, MetricComparison* m);
+// Holm's adjustment over the comparisons that share a model_set, per metric and test.
+void AdjustHolm(std::vector<Comparison>* comparisons);
+// {"difference": ..., "wilcoxon": ..., "sign_test": ..., "probability_of_improvement": ...}
+std::string MetricComparisonJson(const MetricComparison& m);
+// "0.041", "5.0e-14", "-" for NaN
+std::string PValue(double p);
 
 // summary.json: the group's fields (each line "      \"key\": value,\n")
 std::string GroupStatisticsJson(const GroupSummary& g);

@@ -23,6 +23,13 @@ int RunCommand(const std::string& config_path, const RunOptions& options);
 int PluginsCommand(const std::string& config_path);  // empty path: search path only
 // only: a plugin name or composition label ("a+b"); empty = all of them
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options);
+// `symx compare A B`: two results folders, B - A per policy, paired by model
+// file and episode (docs/statistics.md); 1 with one line when not comparable
+struct CompareOptions {
+  std::vector<std::string> policies;  // only these policies (empty: every policy both ran)
+  bool json = false;                  // one JSON object instead of the table
+};
+int CompareCommand(const std::string& a_dir, const std::string& b_dir, const CompareOptions& options);
 // `symx train`: the A2C trainer of models/ (models/include/symx/models/train_command.h)
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
