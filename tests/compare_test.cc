@@ -53,6 +53,8 @@ class CompareTest : public ::testing::Test {
     }
   }
 
+  void TearDown() override { fs::remove_all(dir_); }
+
   // a run of `models` (a folder under dir_) into dir_/out; returns the folder
   std::string Run(const std::string& out, const std::string& models, const std::string& env = "start: fixed",
                   int episodes = 6, int seed = 1, const std::string& set = "exp1") {
