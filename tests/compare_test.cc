@@ -254,11 +254,13 @@ TEST_F(CompareTest, BadFilesAreOneLineNamingTheFile) {
   EXPECT_EQ(Symx("compare " + a + " " + a).status, 0);  // every file put back
   const testing::ShellResult no_folder = Symx("compare " + a + " " + dir_ + "/nothing");
   EXPECT_EQ(no_folder.status, 1);
-  EXPECT_EQ(no_folder.output, "symx compare: " + dir_ + "/nothing: no such folder (expected a results folder of symx run)\n");
+  EXPECT_EQ(no_folder.output,
+            "symx compare: " + dir_ + "/nothing: no such folder (expected a results folder of symx run)\n");
 }
 
 TEST_F(CompareTest, UsageErrorsAreOneLineWithStatus2) {
   for (const std::string args : {"compare", "compare onlyone", "compare a b c", "compare a b --policy ''",
+                                  "compare a b --policy base --policy base",
                                   "compare a b --bogus"}) {
     const testing::ShellResult r = Symx(args);
     EXPECT_EQ(r.status, 2) << args;

@@ -59,7 +59,8 @@ class ResultsTablesTest : public ::testing::Test {
         "  base: {candidates: []}\n"
         "  reflection: {candidates: [reflect_y]}\n"
         "output: results\nfigures: false\n");
-    const testing::ShellResult r = testing::RunShell(std::string(SYMX_BINARY) + " run --no-progress " + config + " 2>&1");
+    const testing::ShellResult r =
+        testing::RunShell(std::string(SYMX_BINARY) + " run --no-progress " + config + " 2>&1");
     ASSERT_EQ(r.status, 0) << r.output;
   }
   static void TearDownTestSuite() {
@@ -78,7 +79,8 @@ TEST_F(ResultsTablesTest, MarkdownRowsCarryTheRunsNumbers) {
   ASSERT_TRUE(rows && rows->size() > 1);
   const auto& head = rows->front();
   const auto col = [&](const char* name) { return std::find(head.begin(), head.end(), name) - head.begin(); };
-  std::map<std::string, std::map<std::string, std::pair<double, double>>> sums;  // policy -> model -> (successes, return)
+  // policy -> model -> (successes, sum of returns)
+  std::map<std::string, std::map<std::string, std::pair<double, double>>> sums;
   for (std::size_t i = 1; i < rows->size(); ++i) {
     const auto& r = (*rows)[i];
     auto& s = sums[r[col("policy")]][r[col("model")]];

@@ -3,7 +3,6 @@
 // run's comparisons against its baseline (docs/statistics.md).
 #include <algorithm>
 #include <cstdio>
-#include <map>
 #include <set>
 #include <string>
 #include <tuple>

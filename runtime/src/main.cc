@@ -221,8 +221,10 @@ int main(int argc, char** argv) {
     }
   }
   if (*compare) {
+    std::set<std::string> seen;
     for (const std::string& name : compare_options.policies) {
       if (name.empty()) return UsageError("--policy: expected a policy name, got ''", "compare");
+      if (!seen.insert(name).second) return UsageError("--policy " + name + ": given twice", "compare");
     }
   }
   if (*verify) {

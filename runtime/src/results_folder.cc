@@ -17,6 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
+using Groups = std::map<std::pair<std::string, std::string>, std::set<std::string>>;  // (set, policy) -> models
+
 std::string ReadWhole(const std::string& path) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) {
@@ -78,7 +80,7 @@ YAML::Node LoadYaml(const std::string& file, const char* kind) {
 }
 
 // summary.json: what the run recorded; its groups, to check episodes.csv against
-void ReadSummary(ResultsFolder* r, std::map<std::pair<std::string, std::string>, std::set<std::string>>* groups) {
+void ReadSummary(ResultsFolder* r, Groups* groups) {
   const std::string& f = r->summary_file;
   const YAML::Node root = LoadYaml(f, "JSON");
   if (!root.IsMap()) throw ResultsError(f + ": expected a JSON object");
@@ -167,7 +169,7 @@ void ReadEpisodes(ResultsFolder* r) {
   if (r->jobs.empty()) throw ResultsError(f + ": no episodes (only a header)");
 }
 
-void CheckAgree(const ResultsFolder& r, const std::map<std::pair<std::string, std::string>, std::set<std::string>>& groups) {
+void CheckAgree(const ResultsFolder& r, const Groups& groups) {
   const std::string both = r.summary_file + " and " + r.episodes_file + " disagree: ";
   for (const auto& [key, models] : groups) {
     const auto set = r.jobs.find(key.first);
@@ -219,7 +221,7 @@ ResultsFolder ReadResultsFolder(const std::string& dir) {
   r.summary_file = (base / "summary.json").string();
   r.episodes_file = (base / "episodes.csv").string();
   r.config_file = (base / "config.resolved.yaml").string();
-  std::map<std::pair<std::string, std::string>, std::set<std::string>> groups;
+  Groups groups;
   ReadSummary(&r, &groups);
   ReadEpisodes(&r);
   CheckAgree(r, groups);
