@@ -165,6 +165,14 @@ int main(int argc, char** argv) {
   import_sb3->add_option("model", import_options.model, "SB3 model .zip")->required();
   import_sb3->add_option("--vecnormalize", import_options.vecnormalize, "VecNormalize pickle (vecnormalize.pkl)");
   import_sb3->add_option("-o,--output", import_options.output, "OUT.pt (sidecar OUT.json beside it)")->required();
+  // symx compare (compare_command.cc, docs/statistics.md)
+  std::string compare_a, compare_b;
+  symx::CompareOptions compare_options;
+  auto* compare = app.add_subcommand("compare", "compare two results folders of symx run (B - A, paired by model and episode)");
+  compare->add_option("results_a", compare_a, "results folder A")->required();
+  compare->add_option("results_b", compare_b, "results folder B")->required();
+  compare->add_option("--policy", compare_options.policies, "compare only this policy (repeatable)");
+  compare->add_flag("--json", compare_options.json, "one JSON object on stdout");
 
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
@@ -232,6 +240,13 @@ int main(int argc, char** argv) {
       return UsageError("--output: expected a results folder, got ''", "run");
     }
   }
+  if (*compare) {
+    std::set<std::string> seen;
+    for (const std::string& name : compare_options.policies) {
+      if (name.empty()) return UsageError("--policy: expected a policy name, got ''", "compare");
+      if (!seen.insert(name).second) return UsageError("--policy " + name + ": given twice", "compare");
+    }
+  }
   if (*verify) {
     // an empty value would silently mean "not given"
     if (verify->count("--plugin") > 0 && verify_only.empty()) {
@@ -244,6 +259,7 @@ int main(int argc, char** argv) {
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);
+  if (*compare) return symx::CompareCommand(compare_a, compare_b, compare_options);
   if (*plugins) return symx::PluginsCommand(plugins_config);
   if (*tasks) return symx::TasksCommand();
   if (*train) {

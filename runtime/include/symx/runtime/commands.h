@@ -33,6 +33,13 @@ struct ImportSb3Options {
 };
 int ImportSb3Command(const ImportSb3Options& options);
 std::string Sb3ImportScriptPath();  // empty if not found
+// `symx compare A B`: two results folders, B - A per policy, paired by model
+// file and episode (docs/statistics.md); 1 with one line when not comparable
+struct CompareOptions {
+  std::vector<std::string> policies;  // only these policies (empty: every policy both ran)
+  bool json = false;                  // one JSON object instead of the table
+};
+int CompareCommand(const std::string& a_dir, const std::string& b_dir, const CompareOptions& options);
 // `symx train`: the A2C trainer of models/ (models/include/symx/models/train_command.h)
 
 // exit status of a run stopped by SIGINT/SIGTERM (finished jobs are kept)
