@@ -282,9 +282,9 @@ TEST(IsolatedPlugin, LoadsAnAlreadyOpenLibraryDescriptor) {
   ASSERT_GE(fd, 0);
   IsolatedPluginOptions options;
   options.library_fd = fd;
-  auto p = IsolatedPlugin::Start("r", Shipped("reflection"), {}, kObs, kAct, options);
+  auto p = IsolatedPlugin::Start("r", Shipped("reflection"), kReflect, kObs, kAct, options);
   EXPECT_EQ(OpenFds(p->pid()), (std::set<int>{0, 1, 2, 3, 4, 5}));
-  SymmetryTransform local("r", PluginLibrary::Open("reflection", {SYMX_PLUGIN_BUILD_DIR}), {}, kObs, kAct);
+  SymmetryTransform local("r", PluginLibrary::Open("reflection", {SYMX_PLUGIN_BUILD_DIR}), kReflect, kObs, kAct);
   const auto obs = Random(kObs * 3, 5);
   std::vector<float> a(obs.size()), b(obs.size());
   local.TransformObs(obs.data(), a.data(), 3);
@@ -296,7 +296,7 @@ TEST(IsolatedPlugin, LoadsAnAlreadyOpenLibraryDescriptor) {
 TEST(IsolatedPlugin, SaysWhenTheServerOrTheLibraryCannotStart) {
   IsolatedPluginOptions options;
   options.server_path = "/nonexistent/symx_plugin_server";
-  EXPECT_EQ(ErrorOf([&] { IsolatedPlugin::Start("r", Shipped("reflection"), {}, kObs, kAct, options); }),
+  EXPECT_EQ(ErrorOf([&] { IsolatedPlugin::Start("r", Shipped("reflection"), kReflect, kObs, kAct, options); }),
             "plugin 'r': cannot start the plugin server /nonexistent/symx_plugin_server: No such file or "
             "directory");
   const std::string text = std::string(SYMX_SOURCE_DIR) + "/README.md";
@@ -306,12 +306,12 @@ TEST(IsolatedPlugin, SaysWhenTheServerOrTheLibraryCannotStart) {
 }
 
 TEST(IsolatedPlugin, InstancesOnSeveralThreadsEachKeepTheirOwnChild) {
-  SymmetryTransform local("r", PluginLibrary::Open("rotation", {SYMX_PLUGIN_BUILD_DIR}), {}, kObs, kAct);
+  SymmetryTransform local("r", PluginLibrary::Open("rotation", {SYMX_PLUGIN_BUILD_DIR}), kRotate, kObs, kAct);
   std::vector<std::thread> threads;
   std::vector<int> mismatches(4, 0);
   for (int t = 0; t < 4; ++t) {
     threads.emplace_back([&, t] {
-      auto p = IsolatedPlugin::Start("r", Shipped("rotation"), {}, kObs, kAct);
+      auto p = IsolatedPlugin::Start("r", Shipped("rotation"), kRotate, kObs, kAct);
       for (int i = 0; i < 50; ++i) {
         const auto obs = Random(kObs * 10, static_cast<uint32_t>(100 * t + i));
         std::vector<float> a(obs.size()), b(obs.size());

@@ -239,7 +239,8 @@ TEST(PluginLoader, RejectsAnUnknownParameterListingTheAccepted) {
 TEST(PluginLoader, ReportsABadParameterValue) {
   EXPECT_THAT(CreateError("reflection", {{"obs_negate", "1 x"}}),
               AllOf(HasSubstr("rejected its parameters"), HasSubstr("'obs_negate': expected a list of integers")));
-  EXPECT_THAT(CreateError("reflection", {{"obs_negate", "1 15"}}), HasSubstr("index 15 is out of range"));
+  EXPECT_THAT(CreateError("reflection", {{"obs_negate", "1 15"}, {"action_negate", "0"}}),
+              HasSubstr("index 15 is out of range"));
   EXPECT_THAT(CreateError("faulty", {{"threshold", "-1"}}), HasSubstr("'threshold': must be >= 0"));
 }
 

@@ -5,19 +5,22 @@
 #include "symx/envs/task_registry.h"
 
 namespace symx {
-std::vector<std::string> TaskSectionKeys(const YamlValue& section, std::vector<std::string> other) {
-  other.push_back("task");
-  if (!section.IsMap()) return other;  // YamlMap reports the wrong type
-  const YAML::Node task = section.node()["task"];
+std::vector<std::string> TaskSectionKeys(const YamlValue& section, const std::vector<std::string>& other) {
+  std::vector<std::string> keys = {"task"};
+  const auto with_other = [&] {
+    keys.insert(keys.end(), other.begin(), other.end());
+    return keys;
+  };
+  if (!section.IsMap()) return with_other();  // YamlMap reports the wrong type
   std::string name = "widowx_reach";
-  if (task) {
-    if (!task.IsScalar()) return other;  // ReadTaskSection reports it
-    name = task.Scalar();
+  for (const auto& [key, value] : section.Entries()) {
+    if (key != "task" || !value.IsScalar()) continue;  // ReadTaskSection reports a non-scalar
+    name = value.As<std::string>();
+    // an unknown task first: the other keys may well be its own
+    if (FindTask(name) == nullptr) value.Fail("expected " + TaskNameList() + ", got '" + name + "'");
   }
-  if (const TaskEntry* entry = FindTask(name)) {
-    for (const auto& o : entry->options) other.push_back(o.key);
-  }
-  return other;
+  for (const auto& o : FindTask(name)->options) keys.push_back(o.key);
+  return with_other();
 }
 
 std::shared_ptr<const Task> ReadTaskSection(const YamlMap& m) {

@@ -12,9 +12,9 @@
 
 namespace symx {
 
-// The keys a map with a task section accepts: `other` plus task and the named
-// task's own keys. Fails at `task` for an unknown task (default widowx_reach).
-std::vector<std::string> TaskSectionKeys(const YamlValue& section, std::vector<std::string> other);
+// The keys a map with a task section accepts: task, the named task's own keys,
+// then `other`. Fails at `task` for an unknown task (default widowx_reach).
+std::vector<std::string> TaskSectionKeys(const YamlValue& section, const std::vector<std::string>& other);
 
 // The configured task of the section; a value the task refuses fails at its key.
 std::shared_ptr<const Task> ReadTaskSection(const YamlMap& section);
