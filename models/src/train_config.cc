@@ -1,0 +1,157 @@
+#include "train_config.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <limits>
+
+#include "symx/runtime/paths.h"
+#include "symx/runtime/task_config.h"
+#include "symx/runtime/yaml_reader.h"
+
+namespace fs = std::filesystem;
+
+namespace symx {
+namespace {
+
+// beside `task:` and the task's own keys
+const std::vector<std::string> kRootKeys = {"seeds",  "steps",         "ensemble",  "threads",
+                                            "output", "log",           "eval_episodes",
+                                            "overwrite", "hyperparameters"};
+const std::vector<std::string> kHyperKeys = {
+    "n_envs",        "n_steps",   "learning_rate", "gamma",         "gae_lambda",
+    "vf_coef",       "ent_coef",  "max_grad_norm", "rms_alpha",     "rms_eps",
+    "hidden",        "log_std_init", "normalize_obs", "normalize_reward", "clip_obs",
+    "clip_reward",   "norm_epsilon"};
+
+// environments one ensemble may step at once (models x n_envs, models x eval_episodes)
+constexpr int64_t kMaxEnsembleSlots = 1000000;
+
+template <typename T>
+T GetChecked(const YamlMap& map, const std::string& key, T fallback, T low, T high,
+             const char* what) {
+  auto v = map.Find(key);
+  if (!v) return fallback;
+  const T x = v->As<T>();
+  if (!(x >= low && x <= high)) v->Fail(fmt::format("expected {}, got {}", what, x));
+  return x;
+}
+
+// `seeds`: {first, count} or a list of distinct seeds
+std::vector<uint64_t> ParseSeeds(const YamlValue& seeds) {
+  std::vector<uint64_t> out;
+  if (seeds.IsMap()) {
+    const YamlMap s(seeds, {"first", "count"});
+    const uint64_t first = s.Get<uint64_t>("first", 0);
+    const int64_t count = s.Get<int64_t>("count");
+    if (count < 1 || count > 100000) s.Child("count").Fail("expected a count from 1 to 100000");
+    // seeds are uint64: first + count - 1 must not wrap past 2^64 - 1 to 0
+    constexpr uint64_t kMaxSeed = std::numeric_limits<uint64_t>::max();
+    if (first > kMaxSeed - static_cast<uint64_t>(count - 1)) {
+      s.Child("count").Fail(fmt::format(
+          "seeds.first {} with seeds.count {} runs past the largest seed {} (expected "
+          "seeds.first + seeds.count - 1 <= {})",
+          first, count, kMaxSeed, kMaxSeed));
+    }
+    for (int64_t i = 0; i < count; ++i) out.push_back(first + static_cast<uint64_t>(i));
+    return out;
+  }
+  out = seeds.AsList<uint64_t>();
+  if (out.empty()) seeds.Fail("expected {first, count} or a non-empty list of seeds");
+  std::vector<uint64_t> sorted = out;
+  std::sort(sorted.begin(), sorted.end());
+  if (std::adjacent_find(sorted.begin(), sorted.end()) != sorted.end()) {
+    seeds.Fail("expected distinct seeds (a seed is listed twice)");
+  }
+  return out;
+}
+
+// `output`: a folder (created later), resolved against the config's folder
+std::string ParseOutput(const YamlValue& output, const std::string& config_path) {
+  fs::path out = output.As<std::string>();
+  if (out.empty()) output.Fail("expected a folder path");
+  const std::string resolved = ResolvePath(out.string(), fs::path(config_path).parent_path().string());
+  std::error_code ec;
+  if (fs::exists(resolved, ec) && !fs::is_directory(resolved, ec)) {
+    output.Fail("expected a folder, but '" + resolved + "' is a file");
+  }
+  return resolved;
+}
+
+// `hyperparameters`: each key overrides the default in `p`
+void ParseHyperparameters(const YamlValue& value, A2CHyperParams& p) {
+  const YamlMap h(value, kHyperKeys);
+  p.n_envs = GetChecked<int>(h, "n_envs", p.n_envs, 1, 4096, "an env count from 1 to 4096");
+  p.n_steps = GetChecked<int>(h, "n_steps", p.n_steps, 1, 4096, "a rollout length from 1 to 4096");
+  p.learning_rate = GetChecked<double>(h, "learning_rate", p.learning_rate, 1e-12, 1.0,
+                                       "a learning rate in (0, 1]");
+  p.gamma = GetChecked<double>(h, "gamma", p.gamma, 0.0, 1.0, "a discount in [0, 1]");
+  p.gae_lambda = GetChecked<double>(h, "gae_lambda", p.gae_lambda, 0.0, 1.0, "a value in [0, 1]");
+  p.vf_coef = GetChecked<double>(h, "vf_coef", p.vf_coef, 0.0, 1e6, "a coefficient >= 0");
+  p.ent_coef = GetChecked<double>(h, "ent_coef", p.ent_coef, -1e6, 1e6, "a finite coefficient");
+  p.max_grad_norm = GetChecked<double>(h, "max_grad_norm", p.max_grad_norm, 0.0, 1e12,
+                                       "a norm in (0, 1e12]");
+  // 0 used to mean "no clipping" silently; SB3 has no such convention
+  if (p.max_grad_norm == 0.0) {
+    h.Child("max_grad_norm")
+        .Fail("expected a norm > 0, got 0 (omit the key for the default 0.5, or use a large "
+              "value such as 1e12 to effectively disable clipping)");
+  }
+  p.rms_alpha = GetChecked<double>(h, "rms_alpha", p.rms_alpha, 0.0, 1.0, "a value in [0, 1]");
+  p.rms_eps = GetChecked<double>(h, "rms_eps", p.rms_eps, 1e-20, 1.0, "a value in (0, 1]");
+  p.hidden = GetChecked<int>(h, "hidden", p.hidden, 1, 4096, "a layer width from 1 to 4096");
+  p.log_std_init = GetChecked<double>(h, "log_std_init", p.log_std_init, -20.0, 20.0,
+                                      "a value in [-20, 20]");
+  p.normalize_obs = h.Get<bool>("normalize_obs", p.normalize_obs);
+  p.normalize_reward = h.Get<bool>("normalize_reward", p.normalize_reward);
+  p.clip_obs = GetChecked<double>(h, "clip_obs", p.clip_obs, 1e-6, 1e12, "a positive clip");
+  p.clip_reward = GetChecked<double>(h, "clip_reward", p.clip_reward, 1e-6, 1e12, "a positive clip");
+  p.norm_epsilon = GetChecked<double>(h, "norm_epsilon", p.norm_epsilon, 0.0, 1.0,
+                                      "a value in [0, 1]");
+}
+
+// An ensemble steps all its models' environments at once, in training and in
+// its final evaluation: bound what that asks for, as env.batch is for symx run.
+void CheckEnsembleSlots(const YamlMap& map, const TrainConfig& c) {
+  const int64_t models = std::min<int64_t>(c.ensemble, static_cast<int64_t>(c.seeds.size()));
+  const auto bound = [&](const char* key, int64_t per_model, const char* what) {
+    const int64_t slots = models * per_model;
+    if (slots <= kMaxEnsembleSlots) return;
+    const std::string message = fmt::format(
+        "an ensemble of {} models would step {} environments at once {} (limit {}): lower ensemble or {}",
+        models, slots, what, kMaxEnsembleSlots, key);
+    if (auto v = map.Find("ensemble")) v->Fail(message);
+    map.value().Fail(message);
+  };
+  bound("hyperparameters.n_envs", c.hp.n_envs, "while training");
+  bound("eval_episodes", c.eval_episodes, "in its evaluation");
+}
+
+}  // namespace
+
+TrainConfig ParseConfig(const std::string& path) {
+  TrainConfig c;
+  c.file = path;
+  const YamlDocument doc = YamlDocument::Load(path);
+  const YamlValue root = doc.root();
+  if (!root.IsMap()) root.Fail("expected a map of training settings");
+  const YamlMap map(root, TaskSectionKeys(root, kRootKeys));
+  map.Child("task");  // required here: a model is trained for one named task
+  c.task = ReadTaskSection(map);
+  c.seeds = ParseSeeds(map.Child("seeds"));
+  c.steps = GetChecked<int64_t>(map, "steps", 3000000, 1, int64_t{1} << 40,
+                                "a positive number of environment steps per model");
+  c.ensemble = GetChecked<int>(map, "ensemble", 50, 1, 10000, "a positive ensemble size");
+  c.threads = GetChecked<int>(map, "threads", 2, 1, 256, "a thread count from 1 to 256");
+  c.log = map.Get<bool>("log", true);
+  c.overwrite = map.Get<bool>("overwrite", false);
+  c.eval_episodes = GetChecked<int>(map, "eval_episodes", 100, 0, 100000,
+                                    "a number of evaluation episodes >= 0");
+  c.output = ParseOutput(map.Child("output"), path);
+  if (auto hv = map.Find("hyperparameters")) ParseHyperparameters(*hv, c.hp);
+  CheckEnsembleSlots(map, c);
+  return c;
+}
+
+}  // namespace symx

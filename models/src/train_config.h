@@ -1,0 +1,32 @@
+// The `symx train` config (schema in docs/models.md) and its reader.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "symx/envs/task.h"
+#include "symx/models/a2c.h"
+
+namespace symx {
+
+struct TrainConfig {
+  std::string file;
+  std::shared_ptr<const Task> task;  // `task:` and its own keys (runtime/task_config.h)
+  std::vector<uint64_t> seeds;
+  int64_t steps = 3000000;
+  int ensemble = 50;
+  int threads = 2;
+  std::string output;  // resolved
+  bool log = true;
+  int eval_episodes = 100;
+  bool overwrite = false;
+  A2CHyperParams hp;
+};
+
+// Reads and checks the config at `path`. Throws on bad input with one message
+// naming the file, line and key and what was expected.
+TrainConfig ParseConfig(const std::string& path);
+
+}  // namespace symx
