@@ -54,7 +54,7 @@ models:
 plugin_path: [$test_plugins]
 plugins:
   - {name: reflect_y, preset: reflection}
-  - {name: rotate_base, preset: rotation}
+  - {name: rotate_base, library: rotation, params: {vectors: [0, 3, 6], angle_index: 9}}
 policies:
   base: {candidates: []}
   reflection: {candidates: [reflect_y]}
@@ -135,10 +135,13 @@ bad plugin_unknown_lib 's/library: rotation/library: nosuch/' "plugin library 'n
 bad plugin_identity 's/name: rotate_base/name: identity/' "'identity' is built in"
 bad plugin_dup 's/name: rotate_base/name: reflect_y/' "two plugins are declared under the name 'reflect_y'"
 bad plugin_nul 's/library: rotation/library: "rot\\0ation"/' "plugins[1].library: expected a string without NUL"
-bad plugin_isolate 's/preset: rotation}/library: rotation, isolate: maybe}/' "isolate: expected true or false"
-bad plugin_param 's/preset: rotation}/library: rotation, params: {foo: 1}}/' "unknown parameter 'foo'"
-bad plugin_param_range 's/preset: reflection}/library: reflection, params: {obs_negate: [99]}}/' "index 99 is out of range"
-bad plugin_param_nan 's/preset: rotation}/preset: rotation, params: {angle_deg: nan}}/' "parameter 'angle_deg': expected a number"
+bad plugin_isolate 's/library: rotation,/library: rotation, isolate: maybe,/' "isolate: expected true or false"
+bad plugin_param 's/angle_index: 9}/angle_index: 9, foo: 1}/' "unknown parameter 'foo'"
+bad plugin_param_range 's/preset: reflection}/preset: reflection, params: {obs_negate: [99]}}/' "index 99 is out of range"
+bad plugin_param_nan 's/angle_index: 9}/angle_index: 9, angle_deg: nan}/' "parameter 'angle_deg': expected a number"
+bad plugin_preset_unknown 's/preset: reflection}/preset: mirror}/' "plugins[0].preset: task widowx_reach has no preset 'mirror'"
+bad plugin_preset_library 's/preset: reflection}/preset: reflection, library: rotation}/' "preset 'reflection' is a configuration of library 'reflection', not 'rotation'"
+bad plugin_no_indices 's/preset: reflection}/library: reflection}/' "parameter 'obs_negate' is required"
 bad policy_undeclared 's/candidates: \[reflect_y\]/candidates: [zz]/' "policy names undeclared plugin 'zz'"
 bad policy_empty_comp 's/candidates: \[reflect_y\]/candidates: [[]]/' "a composition needs at least one plugin"
 bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average' or 'average_unclipped'"
