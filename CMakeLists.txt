@@ -48,6 +48,7 @@ add_subdirectory(runtime)
 add_subdirectory(plugins)
 add_subdirectory(models)
 add_subdirectory(render)
+add_subdirectory(cli)
 
 if(SYMX_BUILD_TESTS)
   enable_testing()

@@ -11,4 +11,3 @@ target_include_directories(symx_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(symx_render PUBLIC symx_runtime symx_envs PRIVATE mujoco::mujoco ${CMAKE_DL_LIBS})
 target_compile_options(symx_render PRIVATE ${SYMX_WARNINGS})
 
-target_link_libraries(symx PRIVATE symx_render)

@@ -74,11 +74,6 @@ target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_link_libraries(symx_runtime PUBLIC symx_common symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
 
-add_executable(symx src/main.cc)
-target_link_libraries(symx PRIVATE symx_runtime symx_train CLI11::CLI11)
-target_compile_definitions(symx PRIVATE SYMX_VERSION="${PROJECT_VERSION}")
-target_compile_options(symx PRIVATE ${SYMX_WARNINGS})
-install(TARGETS symx RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
 # the figure script sits at <prefix>/share/symx in the build and install trees
 configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_results.py

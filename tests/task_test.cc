@@ -280,6 +280,19 @@ TEST_F(PointMassEndToEnd, RunWritesTheTasksMetrics) {
   EXPECT_THAT(Symx("run --no-progress " + *dir_ + "/run.yaml").out, HasSubstr("9 already done"));
 }
 
+TEST(TasksCommand, ListsEveryTaskWithItsKeysAndPresets) {
+  const Result r = Symx("tasks");
+  ASSERT_EQ(r.status, 0) << r.out;
+  for (const auto& entry : Tasks()) {
+    EXPECT_THAT(r.out, HasSubstr(entry.name + ": "));
+    for (const auto& o : entry.options) EXPECT_THAT(r.out, HasSubstr("    " + o.key + ": "));
+    for (const auto& p : MakeTask(entry.name)->Presets()) {
+      EXPECT_THAT(r.out, HasSubstr("    " + p.name + ": library " + p.library));
+    }
+  }
+  EXPECT_THAT(r.out, HasSubstr("rotation: library rotation {vectors: [0 3 6], angle_index: [9]}"));
+}
+
 TEST_F(PointMassEndToEnd, ATaskOptionErrorNamesTheFileLineAndKey) {
   const std::string config = testing::WriteText(*dir_ + "/bad.yaml",
                                                 "env: {task: point_mass, start: corner}\nplugins: []\n");

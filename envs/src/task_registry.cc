@@ -15,12 +15,12 @@ namespace symx {
 const std::vector<TaskEntry>& Tasks() {
   static const std::vector<TaskEntry> tasks = {
       {"widowx_reach",
-       "WidowX 250 reach (rl_reach widowx_reacher-v28, the paper's task): 15 obs, 6 actions, 100 steps",
+       "WidowX 250 reach (rl_reach widowx_reacher-v28, the paper's task; kinematic, MuJoCo)",
        {{"start", "fixed (default: the start pose) or random_base (q1 drawn from base_range)", false},
         {"base_range", "[low, high] q1 range of random_base starts, within +-3.2 (default [-pi, pi])", true}},
        [](const TaskParams& p) -> std::shared_ptr<const Task> { return WidowXReachTask::FromParams(p); }},
       {"point_mass",
-       "a point moving in the plane toward a goal (a minimal example task): 6 obs, 2 actions, 50 steps",
+       "a point moving in the plane toward a goal (the minimal example task of docs/tasks.md)",
        {{"start", "center (default) or random (uniform in the arena)", false}},
        [](const TaskParams& p) -> std::shared_ptr<const Task> { return PointMassTask::FromParams(p); }},
   };
