@@ -62,6 +62,7 @@ add_library(symx_runtime STATIC
   src/compare_command.cc
   src/figures.cc
   src/worker_pool.cc
+  src/run_plan.cc
   src/run_command.cc
   src/plugins_command.cc
   src/tasks_command.cc
