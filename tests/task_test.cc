@@ -28,9 +28,9 @@ TEST(TaskRegistry, ListsEachTaskOnceUnderItsSpecName) {
     names.push_back(entry.name);
     EXPECT_EQ(MakeTask(entry.name)->spec().name, entry.name);
   }
-  EXPECT_THAT(names, ::testing::UnorderedElementsAre("widowx_reach", "point_mass"));
+  EXPECT_THAT(names, ::testing::UnorderedElementsAre("widowx_reach", "point_mass", "pendulum"));
   EXPECT_EQ(FindTask("nope"), nullptr);
-  EXPECT_EQ(TaskNameList(), "'widowx_reach' or 'point_mass'");
+  EXPECT_EQ(TaskNameList(), "'widowx_reach', 'point_mass' or 'pendulum'");
 }
 
 TEST(TaskRegistry, RefusesUnknownTasksAndOptionsNamingThem) {
@@ -146,7 +146,7 @@ TEST_P(EveryTask, EpisodesEndByTheTimeLimitWithMetricsAndSuccess) {
   EXPECT_EQ(env->step_count(1), 0) << "no slot steps when one action is bad";
 }
 
-INSTANTIATE_TEST_SUITE_P(Registered, EveryTask, ::testing::Values("widowx_reach", "point_mass"));
+INSTANTIATE_TEST_SUITE_P(Registered, EveryTask, ::testing::Values("widowx_reach", "point_mass", "pendulum"));
 
 TEST(PointMass, StepsClipsAndRewards) {
   PointMassBatch env(1, {});
@@ -292,7 +292,7 @@ TEST_F(PointMassEndToEnd, ATaskOptionErrorNamesTheFileLineAndKey) {
   EXPECT_THAT(Symx("verify " + other).out, HasSubstr("unknown key 'base_range'"));
   const std::string unknown = testing::WriteText(*dir_ + "/bad3.yaml", "env: {task: cartpole}\nplugins: []\n");
   EXPECT_THAT(Symx("verify " + unknown).out,
-              HasSubstr("env.task: expected 'widowx_reach' or 'point_mass', got 'cartpole'"));
+              HasSubstr("env.task: expected 'widowx_reach', 'point_mass' or 'pendulum', got 'cartpole'"));
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cstdlib>
 #include <sstream>
 
+#include "symx/envs/pendulum.h"
 #include "symx/envs/point_mass.h"
 #include "symx/envs/widowx_task.h"
 
@@ -23,6 +24,10 @@ const std::vector<TaskEntry>& Tasks() {
        "a point moving in the plane toward a goal (a minimal example task): 6 obs, 2 actions, 50 steps",
        {{"start", "center (default) or random (uniform in the arena)", false}},
        [](const TaskParams& p) -> std::shared_ptr<const Task> { return PointMassTask::FromParams(p); }},
+      {"pendulum",
+       "Gymnasium Pendulum-v1 in MuJoCo (swing up and hold a torque-limited rod): 3 obs, 1 action, 200 steps",
+       {},
+       [](const TaskParams& p) -> std::shared_ptr<const Task> { return PendulumTask::FromParams(p); }},
   };
   return tasks;
 }
