@@ -99,6 +99,11 @@ symx_add_test(task_test SOURCES task_test.cc LIBS symx_envs)
 target_compile_definitions(task_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(task_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(task_test symx symx_test_plugins)
+# choose: q: the model's optional q(obs, act) and the policy that scores views by it
+symx_add_test(q_policy_test SOURCES q_policy_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+target_compile_definitions(q_policy_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+target_include_directories(q_policy_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(q_policy_test symx symx_test_plugins)
 # the pendulum task against Gymnasium's formula, and verify of its reflection
 symx_add_test(pendulum_test SOURCES pendulum_test.cc LIBS symx_envs)
 target_compile_definitions(pendulum_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")

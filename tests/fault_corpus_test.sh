@@ -141,7 +141,7 @@ bad plugin_param_range 's/preset: reflection}/library: reflection, params: {obs_
 bad plugin_param_nan 's/preset: rotation}/preset: rotation, params: {angle_deg: nan}}/' "parameter 'angle_deg': expected a number"
 bad policy_undeclared 's/candidates: \[reflect_y\]/candidates: [zz]/' "policy names undeclared plugin 'zz'"
 bad policy_empty_comp 's/candidates: \[reflect_y\]/candidates: [[]]/' "a composition needs at least one plugin"
-bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average' or 'average_unclipped'"
+bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average', 'average_unclipped' or 'q'"
 bad policy_models_unknown 's/candidates: \[reflect_y\]/candidates: [reflect_y], models: [zz]/' "unknown model set 'zz'"
 bad policy_models_none 's/candidates: \[reflect_y\]/candidates: [reflect_y], models: []/' "expected at least one model set"
 bad policy_no_candidates 's/candidates: \[reflect_y\]/choose: value/' "missing required key 'candidates'"

@@ -25,7 +25,7 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
   const int batch = env.batch > 0 ? std::min(env.batch, total) : total;
   const int K1 = policy.num_candidates();
   // only the value mode has one view that chose each action; the average modes record no wins
-  const bool has_winner = policy.mode() == ChooseMode::kValue;
+  const bool has_winner = ChoosesOneView(policy.mode());
   std::vector<EpisodeResult> results(total);
   const TaskSpec& spec = env.task->spec();
   const int act_dim = spec.act_dim;

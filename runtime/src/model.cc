@@ -26,6 +26,7 @@ struct ActorCriticModel::Impl {
   mutable torch::jit::Module module;
   std::optional<torch::jit::Method> value;  // looked up once, not per call
   std::optional<torch::jit::Method> act;
+  std::optional<torch::jit::Method> q;  // optional: choose: q needs it
 };
 
 namespace {
@@ -41,13 +42,19 @@ std::string ShapeString(const at::Tensor& t) {
 }
 
 // Runs one method on a row-major float buffer and checks what comes back.
+// `act` (rows x act_dim), where given, is a second argument (q).
 at::Tensor Call(const std::string& path, torch::jit::Method& method, const char* name,
-                const float* obs, int64_t rows, int obs_dim, int64_t out_cols) {
+                const float* obs, int64_t rows, int obs_dim, int64_t out_cols,
+                const float* act = nullptr, int act_dim = 0) {
   // a copy: a model that writes into its input must not change the caller's buffer
   at::Tensor input = torch::from_blob(const_cast<float*>(obs), {rows, obs_dim}, torch::kFloat32).clone();
+  std::vector<c10::IValue> inputs{input};
+  if (act != nullptr) {
+    inputs.emplace_back(torch::from_blob(const_cast<float*>(act), {rows, act_dim}, torch::kFloat32).clone());
+  }
   c10::IValue result;
   try {
-    result = method({input});
+    result = method(inputs);
   } catch (const std::exception& e) {
     Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + TorchMessage(e.what()));
   }
@@ -97,6 +104,22 @@ int64_t InputsFromShapeError(const std::string& message, int obs_dim) {
   if (std::regex_search(message, m, matmul) && std::stoll(m[2]) == obs_dim) return std::stoll(m[3]);
   if (std::regex_search(message, m, broadcast) && std::stoll(m[1]) == obs_dim) return std::stoll(m[2]);
   return 0;
+}
+
+// q takes two, obs and act (more only with defaults)
+void CheckQSignature(const std::string& path, const torch::jit::Method& method, int obs_dim, int act_dim) {
+  const auto& args = method.function().getSchema().arguments();  // self first
+  std::vector<std::string> names;
+  int required = 0;
+  for (std::size_t i = 1; i < args.size(); ++i) {
+    names.push_back(args[i].name());
+    required += !args[i].default_value().has_value();
+  }
+  if (names.size() < 2 || required > 2) {
+    Fail(path, "q(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
+                   " arguments; a model's q takes two, obs: Tensor[B, " + std::to_string(obs_dim) +
+                   "] and act: Tensor[B, " + std::to_string(act_dim) + "] (see docs/models.md)");
+  }
 }
 
 // value and act take one argument, obs (more only with defaults)
@@ -180,6 +203,10 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   impl->act.emplace(impl->module.get_method("act"));
   CheckSignature(path, *impl->value, obs_dim);
   CheckSignature(path, *impl->act, obs_dim);
+  if (impl->module.find_method("q")) {
+    impl->q.emplace(impl->module.get_method("q"));
+    CheckQSignature(path, *impl->q, obs_dim, act_dim);
+  }
   const std::string wrong_width = "model expects %d inputs, task " + task + " gives " + std::to_string(obs_dim) +
                                   ": use a model trained on " + task;
   auto width_error = [&](int64_t inputs) {
@@ -195,6 +222,7 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   try {
     model->Value(dummy.data(), 2, values.data());
     model->Act(dummy.data(), 2, actions.data());
+    if (model->has_q()) model->Q(dummy.data(), actions.data(), 2, values.data());
   } catch (const ModelError& e) {
     if (const int64_t inputs = InputsFromShapeError(e.what(), obs_dim); inputs > 0 && inputs != obs_dim) {
       width_error(inputs);
@@ -215,6 +243,15 @@ void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const
   CopyFinite(impl_->path, "act", Call(impl_->path, *impl_->act, "act", obs, rows, impl_->obs_dim, impl_->act_dim),
              actions);
 }
+
+void ActorCriticModel::Q(const float* obs, const float* act, int64_t rows, float* q) const {
+  if (!impl_->q) Fail(impl_->path, "model has no q(obs, act) method");
+  c10::InferenceMode guard;
+  CopyFinite(impl_->path, "q",
+             Call(impl_->path, *impl_->q, "q", obs, rows, impl_->obs_dim, 0, act, impl_->act_dim), q);
+}
+
+bool ActorCriticModel::has_q() const { return impl_->q.has_value(); }
 
 const std::string& ActorCriticModel::path() const { return impl_->path; }
 int ActorCriticModel::obs_dim() const { return impl_->obs_dim; }

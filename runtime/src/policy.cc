@@ -12,12 +12,13 @@ const char* ChooseModeName(ChooseMode mode) {
     case ChooseMode::kValue: return "value";
     case ChooseMode::kAverage: return "average";
     case ChooseMode::kAverageUnclipped: return "average_unclipped";
+    case ChooseMode::kQ: return "q";
   }
   return "?";
 }
 
 bool ParseChooseMode(const std::string& name, ChooseMode* mode) {
-  for (ChooseMode m : {ChooseMode::kValue, ChooseMode::kAverage, ChooseMode::kAverageUnclipped}) {
+  for (ChooseMode m : {ChooseMode::kValue, ChooseMode::kAverage, ChooseMode::kAverageUnclipped, ChooseMode::kQ}) {
     if (name == ChooseModeName(m)) {
       *mode = m;
       return true;
@@ -104,6 +105,7 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
     return;
   }
   ForwardViews(obs, rows);
+  if (mode_ == ChooseMode::kQ) return ActByQ(model, rows, actions, choices);
   values_.resize(static_cast<std::size_t>(K1) * rows);
   model.Value(views_.data(), static_cast<int64_t>(K1) * rows, values_.data());
 
@@ -155,6 +157,33 @@ void SymmetryPolicy::Act(const ActorCriticModel& model, const float* obs, int ro
     for (std::size_t i = 0; i < n; ++i) actions[i] += mapped_[i];
   }
   for (std::size_t i = 0; i < n; ++i) actions[i] /= static_cast<float>(K1);
+}
+
+// Every view acts (clipped in its frame, as the value mode clips the winner's
+// action), Q scores each view with its own action, the best view's action is
+// mapped back and clipped again.
+void SymmetryPolicy::ActByQ(const ActorCriticModel& model, int rows, float* actions, StepChoice* choices) {
+  const int K1 = num_candidates();
+  const std::size_t n = static_cast<std::size_t>(rows) * act_dim_;
+  view_actions_.resize(K1 * n);
+  model.Act(views_.data(), static_cast<int64_t>(K1) * rows, view_actions_.data());
+  Clip(view_actions_.data(), view_actions_.size());
+  values_.resize(static_cast<std::size_t>(K1) * rows);
+  model.Q(views_.data(), view_actions_.data(), static_cast<int64_t>(K1) * rows, values_.data());
+  for (auto& rows_of_k : rows_of_) rows_of_k.clear();
+  for (int r = 0; r < rows; ++r) {
+    int best = 0;
+    for (int k = 1; k < K1; ++k) {
+      if (values_[k * rows + r] > values_[best * rows + r]) best = k;  // strict: ties to lower k
+    }
+    choices[r] = {best, values_[best * rows + r] - values_[r]};
+    rows_of_[best].push_back(r);
+  }
+  std::memcpy(actions, view_actions_.data(), n * sizeof(float));  // identity rows
+  for (int k = 1; k < K1; ++k) {
+    if (!rows_of_[k].empty()) MapBack(k, rows_of_[k], rows, view_actions_.data() + k * n, actions);
+  }
+  Clip(actions, n);
 }
 
 void SymmetryPolicy::Clip(float* values, std::size_t n) const {

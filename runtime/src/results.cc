@@ -173,7 +173,7 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
       g.policy = job.policy;
       g.candidate_labels = job.candidate_labels;
       g.choose = job.choose;
-      if (g.choose == ChooseMode::kValue) g.win_fraction.assign(job.candidate_labels.size(), 0.0);
+      if (ChoosesOneView(g.choose)) g.win_fraction.assign(job.candidate_labels.size(), 0.0);
       summary.groups.push_back(std::move(g));
     }
     GroupSummary& g = summary.groups[index[key]];
@@ -197,7 +197,7 @@ RunSummary Summarize(const std::vector<JobResult>& jobs, const std::string& base
     MeanStd(g.model_success, &g.success_mean, &g.success_std);
     MeanStd(g.model_return, &g.return_mean, &g.return_std);
     g.return_quantiles = Quantiles(g.model_return);
-    g.mean_value_gap = g.choose == ChooseMode::kValue ? g.mean_value_gap / std::max(g.models, 1)
+    g.mean_value_gap = ChoosesOneView(g.choose) ? g.mean_value_gap / std::max(g.models, 1)
                                                       : std::nan("");  // no view chose alone
     double steps = 0;
     for (double w : g.win_fraction) steps += w;
@@ -245,7 +245,7 @@ std::string SummaryJson(const RunSummary& s) {
     out += "      \"candidates\": " + JsonArray(g.candidate_labels, JsonString) + ",\n";
     // null for the average modes: every view acted, none won
     out += "      \"win_fraction\": " +
-           (g.choose == ChooseMode::kValue ? JsonArray(g.win_fraction, JsonNumber) : std::string("null")) + ",\n";
+           (ChoosesOneView(g.choose) ? JsonArray(g.win_fraction, JsonNumber) : std::string("null")) + ",\n";
     out += GroupStatisticsJson(g);
     out += "      \"model_files\": " + JsonArray(g.model_files, JsonString) + ",\n";
     out += "      \"model_success_percent\": " + JsonArray(g.model_success, JsonNumber) + ",\n";
@@ -263,7 +263,7 @@ std::string SummaryTable(const RunSummary& s) {
                 "success >=", "steps won per candidate");
   out += line;
   for (const auto& g : s.groups) {
-    std::string wins = g.choose == ChooseMode::kValue ? "" : "all views averaged";
+    std::string wins = ChoosesOneView(g.choose) ? "" : "all views averaged";
     for (std::size_t k = 0; k < g.win_fraction.size(); ++k) {
       wins += (k ? " " : "") + g.candidate_labels[k] + " " + Fmt("%.1f%%", 100.0 * g.win_fraction[k]);
     }

@@ -176,6 +176,13 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
                             fs::path(file).stem().string() + "'; results are keyed by it");
         }
         if (!models.count(file)) models[file] = ActorCriticModel::Load(file, spec.obs_dim, spec.act_dim);
+        for (const auto& policy : config.policies) {  // choose: q scores views with the model's q
+          if (policy.mode == ChooseMode::kQ && !models[file]->has_q() &&
+              std::find(policy.model_sets.begin(), policy.model_sets.end(), set.name) != policy.model_sets.end()) {
+            throw ConfigError(config.file + ": policies." + policy.name + ": model " + file +
+                              " has no q(obs, act) method; choose: q needs one");
+          }
+        }
       }
     }
 

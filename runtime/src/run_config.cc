@@ -200,7 +200,7 @@ std::vector<PolicyConfig> ReadPolicies(const YamlValue& value, const std::vector
     }
     const std::string choose = m.Get<std::string>("choose", "value");
     if (!ParseChooseMode(choose, &p.mode)) {
-      m.Child("choose").Fail("expected 'value', 'average' or 'average_unclipped', got '" + choose + "'");
+      m.Child("choose").Fail("expected 'value', 'average', 'average_unclipped' or 'q', got '" + choose + "'");
     }
     if (auto models = m.Find("models")) {
       for (const YamlValue& s : models->Items()) {

@@ -1,6 +1,9 @@
 // A TorchScript actor-critic (contract 1 of docs/models.md): methods
 //   value(obs: Tensor[B, obs_dim] float32) -> Tensor[B]
 //   act(obs: Tensor[B, obs_dim] float32)   -> Tensor[B, act_dim]
+// and optionally (methods without a value function: SAC, TD3, DDPG)
+//   q(obs: Tensor[B, obs_dim], act: Tensor[B, act_dim]) -> Tensor[B]
+// (the action in the task's units; the minimum of twin critics where there are two).
 // Observation normalisation, if any, lives inside the module. LibTorch stays
 // behind this header (pimpl) so that users of the class do not pay for its
 // headers.
@@ -23,7 +26,7 @@ class ActorCriticModel {
   // Loads and checks the file once: it exists, is a well-formed TorchScript
   // archive (checked before LibTorch reads it), has value(obs) and act(obs),
   // takes `task`'s obs_dim inputs, and both give the right shapes and finite
-  // numbers on a dummy batch. Throws ModelError "path: what is wrong: the fix",
+  // numbers on a dummy batch (q too, where the module has one). Throws ModelError "path: what is wrong: the fix",
   // one line, without LibTorch's backtraces.
   static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim,
                                                 const std::string& task = "widowx_reach");
@@ -32,6 +35,9 @@ class ActorCriticModel {
   // obs: rows x obs_dim row-major. Throws ModelError if the output is NaN/Inf.
   void Value(const float* obs, int64_t rows, float* values) const;
   void Act(const float* obs, int64_t rows, float* actions) const;
+  // Q(obs, act) per row; act: rows x act_dim. Only where has_q().
+  void Q(const float* obs, const float* act, int64_t rows, float* q) const;
+  bool has_q() const;
 
   const std::string& path() const;
   int obs_dim() const;

@@ -28,19 +28,22 @@ enum class ChooseMode {
   kValue,    // act on the view with the highest V (Algorithm 1)
   kAverage,  // act on every view, clip each action, map it back, clip it again, average
   kAverageUnclipped,  // the same without clipping: views with large actions weigh more
+  kQ,  // act on the view with the highest Q(g.o, pi(g.o)), its action clipped (models with q(obs, act))
 };
 
-// "value", "average", "average_unclipped" (the YAML `choose:` values)
+// "value", "average", "average_unclipped", "q" (the YAML `choose:` values)
 const char* ChooseModeName(ChooseMode mode);
 // Parses a name; false if it is none of them.
 bool ParseChooseMode(const std::string& name, ChooseMode* mode);
+// Whether one view chooses each action (value, q): wins and value gaps are recorded.
+inline bool ChoosesOneView(ChooseMode mode) { return mode == ChooseMode::kValue || mode == ChooseMode::kQ; }
 
 // StepChoice::winner of the average modes: every view acted, none won
 inline constexpr int kAllViews = -1;
 
 struct StepChoice {
   int winner = 0;         // index into candidates() of the view that acted (kAllViews: averaged)
-  float value_gap = 0.f;  // V(winner view) - V(identity view), >= 0 (0 when averaged)
+  float value_gap = 0.f;  // V(winner view) - V(identity view), >= 0 (0 when averaged); Q with kQ
 };
 
 class SymmetryPolicy {
@@ -70,6 +73,7 @@ class SymmetryPolicy {
 
  private:
   void ForwardViews(const float* obs, int rows);
+  void ActByQ(const ActorCriticModel& model, int rows, float* actions, StepChoice* choices);
   void Clip(float* values, std::size_t n) const;
   // maps actions chosen for candidate k's view back for the given rows
   void MapBack(int k, const std::vector<int>& rows_of_k, int rows, const float* view_actions,
