@@ -448,6 +448,7 @@ TEST(ShippedModels, HoldNoAbsolutePaths) {
     EXPECT_EQ(text.find("/home/"), std::string::npos) << path;
     if (entry.path().extension() == ".json") {
       const auto fields = JsonTopLevelStrings(text);
+      if (fields.count("importer")) continue;  // models/pendulum/: imported (symx import sb3), not trained
       ASSERT_EQ(fields.count("config"), 1u) << path;
       const std::string config = fields.at("config");
       EXPECT_FALSE(config.empty() || config[0] == '/') << path << ": " << config;
