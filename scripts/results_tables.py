@@ -82,7 +82,7 @@ def with_ci(value, ci, signed=False):
 
 def steps_won(group, path, where):
     """Share of steps won by the views other than identity."""
-    if field(group, "choose", str, path, where) != "value":
+    if field(group, "choose", str, path, where) not in ("value", "q"):  # one view chose each step
         return "averaged"
     labels = field(group, "candidates", list, path, where)
     wins = field(group, "win_fraction", list, path, where)

@@ -106,9 +106,9 @@ target_include_directories(q_policy_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/sup
 add_dependencies(q_policy_test symx symx_test_plugins)
 # RL Zoo's Pendulum models imported and run through the binary, against their published scores
 symx_add_test(pendulum_rl_zoo_test SOURCES pendulum_rl_zoo_test.cc)
-target_compile_definitions(pendulum_rl_zoo_test PRIVATE SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}" SYMX_BINARY="$<TARGET_FILE:symx>")
+target_compile_definitions(pendulum_rl_zoo_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(pendulum_rl_zoo_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
-add_dependencies(pendulum_rl_zoo_test symx)
+add_dependencies(pendulum_rl_zoo_test symx symx_test_plugins)
 # the pendulum task against Gymnasium's formula, and verify of its reflection
 symx_add_test(pendulum_test SOURCES pendulum_test.cc LIBS symx_envs)
 target_compile_definitions(pendulum_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")

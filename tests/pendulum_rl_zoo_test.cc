@@ -5,7 +5,8 @@
 // proves the importer and the task together (a wrong sign, normalisation, or
 // action scale costs far more: a rod left hanging costs up to pi^2 a step, about
 // -2000 an episode).
-// And a model for another task's sizes is refused with one line.
+// scripts/results_tables.py counts choose: q wins. And a model for another
+// task's sizes is refused with one line.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -59,8 +60,12 @@ TEST(RlZooPendulum, ImportedModelsScoreAsRlZooPublished) {
   ASSERT_EQ(sac.status, 0) << sac.output;
   const std::string config = testing::WriteText(
       dir + "/run.yaml",
-      "env: {task: pendulum, episodes: 100, seed: 0}\nmodels: {a2c: a2c.pt, sac: sac.pt}\nplugins: []\n"
-      "policies: {base: {candidates: []}}\noutput: out\nfigures: false\n");
+      "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
+      "env: {task: pendulum, episodes: 100, seed: 0}\nmodels: {a2c: a2c.pt, sac: sac.pt}\n"
+      "plugins: [{name: reflect, preset: reflection}]\n"
+      "policies:\n  base: {candidates: []}\n"
+      "  reflection_q: {candidates: [reflect], choose: q, models: [sac]}\n"
+      "baseline: base\noutput: out\nfigures: false\n");
   const auto run = Symx("run --no-progress " + config);
   ASSERT_EQ(run.status, 0) << run.output;
   // RL Zoo's benchmark.md: mean +- std of the episode return over 750 episodes
@@ -75,6 +80,14 @@ TEST(RlZooPendulum, ImportedModelsScoreAsRlZooPublished) {
     const double standard_error = s.std / std::sqrt(100.0);
     EXPECT_NEAR(mean, s.mean, 3 * standard_error) << s.set << ": mean return of 100 episodes";
   }
+  // scripts/results_tables.py reports the steps the reflection won under choose: q (not "averaged")
+  const testing::ShellResult table =
+      testing::RunShell("/usr/bin/python3 " SYMX_SOURCE_DIR "/scripts/results_tables.py " + dir + "/out 2>&1");
+  ASSERT_EQ(table.status, 0) << table.output;
+  const std::size_t row = table.output.find("| sac | reflection_q |");
+  ASSERT_NE(row, std::string::npos) << table.output;
+  const std::string line = table.output.substr(row, table.output.find('\n', row) - row);
+  EXPECT_THAT(line, ::testing::EndsWith(" % |"));
   std::filesystem::remove_all(dir);
 }
 
