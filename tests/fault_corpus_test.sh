@@ -144,7 +144,7 @@ bad plugin_preset_library 's/preset: reflection}/preset: reflection, library: ro
 bad plugin_no_indices 's/preset: reflection}/library: reflection}/' "parameter 'obs_negate' is required"
 bad policy_undeclared 's/candidates: \[reflect_y\]/candidates: [zz]/' "policy names undeclared plugin 'zz'"
 bad policy_empty_comp 's/candidates: \[reflect_y\]/candidates: [[]]/' "a composition needs at least one plugin"
-bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average' or 'average_unclipped'"
+bad policy_choose 's/candidates: \[reflect_y\]/candidates: [reflect_y], choose: max/' "expected 'value', 'average', 'average_unclipped' or 'q'"
 bad policy_models_unknown 's/candidates: \[reflect_y\]/candidates: [reflect_y], models: [zz]/' "unknown model set 'zz'"
 bad policy_models_none 's/candidates: \[reflect_y\]/candidates: [reflect_y], models: []/' "expected at least one model set"
 bad policy_no_candidates 's/candidates: \[reflect_y\]/choose: value/' "missing required key 'candidates'"

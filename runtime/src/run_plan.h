@@ -26,7 +26,8 @@ struct Job {
 
 using ModelMap = std::map<std::string, std::unique_ptr<ActorCriticModel>>;
 
-// Every model of every set, loaded and checked once against the task's sizes.
+// Every model of every set, loaded and checked once against the task's sizes (and
+// for choose: q, that it has a q method).
 // Two files of a set sharing a stem are a ConfigError (results are keyed by it).
 ModelMap LoadModels(const RunConfig& config);
 
