@@ -15,7 +15,8 @@ int TasksCommand() {
     std::string metrics;
     for (const auto& m : s.metrics) metrics += (metrics.empty() ? "" : ", ") + m;
     std::printf("  metrics: %s; success: %s\n", metrics.c_str(), s.success.c_str());
-    std::printf("  config keys (beside task, episodes, seed, batch):\n");
+    if (entry.options.empty()) std::printf("  config keys: none beside task, episodes, seed, batch\n");
+    if (!entry.options.empty()) std::printf("  config keys (beside task, episodes, seed, batch):\n");
     for (const auto& o : entry.options) std::printf("    %s: %s\n", o.key.c_str(), o.help.c_str());
     const auto presets = task->Presets();
     if (!presets.empty()) std::printf("  plugin presets (`preset: NAME` in a plugin entry):\n");
