@@ -488,7 +488,7 @@ TEST_F(A2CTest, ThreadCreationFailureIsOneLineNotTerminate) {
       dir, "task: widowx_reach\nstart: fixed\nseeds: [0, 1]\nsteps: 400\nensemble: 1\nthreads: 2\n"
            "output: out\neval_episodes: 1\n");
   EXPECT_EXIT(TrainWithRoomForOneThread(path),
-      ::testing::ExitedWithCode(42), "threads: cannot start training thread 2 of 2 \\(.*\\); lower threads");
+      ::testing::ExitedWithCode(42), "threads: cannot start 2 worker threads: only 1 could be created \\(.*\\); lower threads");
 }
 
 // Training episodes come from the training streams, not from `symx run`'s: the observation

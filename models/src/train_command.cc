@@ -11,7 +11,6 @@
 #include <atomic>
 #include <cerrno>
 #include <chrono>
-#include <condition_variable>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +24,7 @@
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
+#include "symx/runtime/worker_pool.h"
 #include "train_config.h"
 #include "train_log.h"
 #include "train_sidecar.h"
@@ -185,13 +185,11 @@ void Worker(TrainRun& run) {
 }
 
 // The progress line (on stderr, a terminal) until no thread is `running`.
-void ShowProgress(const TrainRun& run, std::mutex& done_mutex, std::condition_variable& done_cv,
-                  const int& running, size_t models, int64_t per_update,
+void ShowProgress(const TrainRun& run, const std::atomic<int>& running, size_t models, int64_t per_update,
                   std::chrono::steady_clock::time_point t0) {
   const int64_t model_updates_total = run.updates * static_cast<int64_t>(models);
-  std::unique_lock<std::mutex> lock(done_mutex);
-  while (running > 0) {
-    done_cv.wait_for(lock, std::chrono::seconds(1));
+  while (running.load() > 0) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const double frac = model_updates_total > 0
                             ? static_cast<double>(run.model_updates_done) / model_updates_total
@@ -205,43 +203,26 @@ void ShowProgress(const TrainRun& run, std::mutex& done_mutex, std::condition_va
   std::fprintf(stderr, "\n");
 }
 
-// Starts the workers, shows progress if `display`, joins them. A thread that
-// cannot be created stops the run: the ones already started see `failed`,
-// finish their current update batch and are joined (a std::thread destroyed
-// while joinable would terminate). Returns that error, or "".
+// Runs the workers on the pool symx run uses (runtime/worker_pool.h: always
+// joined), with the progress line if `display`. A thread that cannot be
+// created stops the run: the ones already started see `failed`, finish their
+// current update batch and are joined. Returns that error, or "".
 std::string RunWorkers(TrainRun& run, int threads, bool display, size_t models, int64_t per_update,
                        std::chrono::steady_clock::time_point t0) {
-  std::mutex done_mutex;
-  std::condition_variable done_cv;
-  int running = 0;
-  std::string thread_error;
-  std::vector<std::thread> pool;
-  for (int i = 0; i < threads && !run.chunks.empty(); ++i) {
-    try {
-      {
-        std::lock_guard<std::mutex> lock(done_mutex);
-        ++running;
-      }
-      pool.emplace_back([&] {
-        Worker(run);
-        std::lock_guard<std::mutex> lock(done_mutex);
-        --running;
-        done_cv.notify_all();
-      });
-    } catch (const std::exception& e) {
-      {
-        std::lock_guard<std::mutex> lock(done_mutex);
-        --running;
-      }
-      thread_error = fmt::format("threads: cannot start training thread {} of {} ({}); lower threads",
-                                 i + 1, threads, e.what());
-      run.failed = true;
-      break;
-    }
+  if (run.chunks.empty()) return "";
+  std::atomic<int> running{threads};
+  try {
+    WorkerPool pool(threads, &run.failed, [&](int) {
+      Worker(run);
+      running.fetch_sub(1);
+    });
+    if (display) ShowProgress(run, running, models, per_update, t0);
+    pool.Join();
+  } catch (const std::exception& e) {
+    run.failed = true;
+    return std::string("threads: ") + e.what() + "; lower threads";
   }
-  if (display && !pool.empty()) ShowProgress(run, done_mutex, done_cv, running, models, per_update, t0);
-  for (auto& t : pool) t.join();
-  return thread_error;
+  return "";
 }
 
 }  // namespace
