@@ -106,6 +106,14 @@ int main(int argc, char** argv) {
       ->check(IntegerIn(1, symx::kMaxThreads));
   run->add_flag("--fresh", run_options.fresh, "recompute jobs an earlier run finished");
   run->add_option("--policy", run_options.policies, "run only this policy (repeatable)");
+  run->add_option("-n,--episodes", run_options.episodes, "episodes per model and policy (overrides env.episodes)")
+      ->check(IntegerIn(1, symx::kMaxEpisodes));
+  run->add_option("--seed", run_options.seed, "run seed (overrides env.seed): episode k uses stream (seed, k)")
+      ->check([](const std::string& text) {  // CLI11 would wrap -1 to 2^64 - 1
+        return !text.empty() && text.size() <= 20 && text.find_first_not_of("0123456789") == std::string::npos
+                   ? std::string()
+                   : "expected a non-negative integer, got '" + text + "'";
+      });
   run->add_flag("--no-progress", no_progress, "no progress line");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
 
@@ -256,6 +264,7 @@ int main(int argc, char** argv) {
       return UsageError("--model: expected a model file, got ''", "verify");
     }
   }
+  run_options.has_seed = run->count("--seed") > 0;
   run_options.progress = !no_progress;
   run_options.figures = !no_figures;
   if (*run) return symx::RunCommand(config, run_options);

@@ -118,6 +118,33 @@ TEST_F(RunCommandTest, DrawsTheFiguresWithMatplotlib) {
   }
 }
 
+// like RL Zoo's -n and --seed: the overrides reach the episodes, the resolved
+// config and the resume hint
+TEST_F(RunCommandTest, EpisodesAndSeedOptionsOverrideTheConfig) {
+  const Result r = Symx("run --policy base --episodes 3 --seed 7 " + Config());
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("3 episodes each"));
+  const auto rows = ParseCsv(ReadFile(dir_ + "/results/episodes.csv"));
+  ASSERT_TRUE(rows.has_value());
+  ASSERT_EQ(rows->size(), 1u + 2 * 3);
+  for (std::size_t i = 1; i < rows->size(); ++i) EXPECT_EQ((*rows)[i][4], "7") << "seed column";
+  const std::string resolved = ReadFile(dir_ + "/results/config.resolved.yaml");
+  EXPECT_THAT(resolved, AllOf(HasSubstr("episodes: 3"), HasSubstr("seed: 7")));
+  // the same episodes as a config that says so itself
+  std::string text = ReadFile(Config("", "", 3));
+  text.replace(text.find("seed: 1}"), 8, "seed: 7}");
+  const std::string seeded = testing::WriteText(dir_ + "/seeded.yaml", text);
+  const Result again = Symx("run --policy base --output " + dir_ + "/again " + seeded);
+  ASSERT_EQ(again.status, 0) << again.output;
+  EXPECT_EQ(ReadFile(dir_ + "/again/episodes.csv"), ReadFile(dir_ + "/results/episodes.csv"));
+  // and not those of the config's own seed
+  const Result own = Symx("run --policy base -n 3 --output " + dir_ + "/own " + Config());
+  ASSERT_EQ(own.status, 0) << own.output;
+  EXPECT_NE(ReadFile(dir_ + "/own/episodes.csv"), ReadFile(dir_ + "/results/episodes.csv"));
+  EXPECT_EQ(Symx("run --episodes 0 " + Config()).status, 2) << "a usage error";
+  EXPECT_EQ(Symx("run --seed -1 " + Config()).status, 2) << "a usage error";
+}
+
 TEST_F(RunCommandTest, PolicyOptionRunsASubset) {
   const Result r = Symx("run --policy base --policy both " + Config());
   ASSERT_EQ(r.status, 0) << r.output;

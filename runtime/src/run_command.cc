@@ -45,6 +45,8 @@ std::string ResumeCommand(const std::string& config_path, const RunOptions& opti
   std::string out = "symx run";
   if (!options.output.empty()) out += " --output " + ShellWord(options.output);
   if (options.threads > 0) out += " --threads " + std::to_string(options.threads);
+  if (options.episodes > 0) out += " --episodes " + std::to_string(options.episodes);
+  if (options.has_seed) out += " --seed " + std::to_string(options.seed);
   for (const auto& p : options.policies) out += " --policy " + ShellWord(p);
   if (!options.progress) out += " --no-progress";
   if (!options.figures) out += " --no-figures";
@@ -76,6 +78,14 @@ void ApplyOptions(const RunOptions& options, RunConfig& config) {
   }
   if (options.threads > 0) config.threads = options.threads;
   if (!options.figures) config.figures = false;
+  if (options.has_seed) config.env.seed = options.seed;
+  if (options.episodes > 0) {
+    config.env.episodes = options.episodes;
+    if (config.env.batch == 0 && options.episodes > kMaxBatch) {
+      throw ConfigError("--episodes " + std::to_string(options.episodes) + ": more than " +
+                        std::to_string(kMaxBatch) + " episodes at once; set env.batch in " + config.file);
+    }
+  }
   if (options.policies.empty()) return;
   std::vector<PolicyConfig> kept;
   for (const std::string& name : options.policies) {

@@ -3,6 +3,7 @@
 // failure prints one line "symx <cmd>: <message>" to stderr.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,6 +18,9 @@ struct RunOptions {
   bool progress = true; // progress line on stderr when it is a terminal
   bool figures = true;  // false: skip drawing even if the config asks for it
   std::vector<std::string> policies;  // run only these policies of the config (empty: all)
+  int episodes = 0;       // overrides env.episodes (0: keep), like RL Zoo's -n
+  bool has_seed = false;  // seed overrides env.seed
+  uint64_t seed = 0;
 };
 
 int RunCommand(const std::string& config_path, const RunOptions& options);
