@@ -160,6 +160,12 @@ add_test(NAME Sb3Import.AgainstNumpyAndHostileFiles
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sb3_import_test.py $<TARGET_FILE:symx>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/sb3)
 set_tests_properties(Sb3Import.AgainstNumpyAndHostileFiles PROPERTIES TIMEOUT 900)
+# round trip: shipped models written as SB3 2.x A2C zips + vecnormalize.pkl, imported back:
+# the same act/value and the same symx run episodes (needs symx and the reflection plugin)
+add_test(NAME Sb3RoundTrip
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sb3_round_trip_test.py $<TARGET_FILE:symx>
+          ${CMAKE_SOURCE_DIR})
+set_tests_properties(Sb3RoundTrip PROPERTIES TIMEOUT 180)
 # ... and the imported files through the real loader
 symx_add_test(sb3_import_test SOURCES sb3_import_test.cc LIBS symx_model)
 target_include_directories(sb3_import_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
