@@ -28,6 +28,7 @@ import unittest
 import numpy as np
 import torch
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from sb3_import_test import torch_bytes, write_zip  # noqa: E402  (the importer test's helpers)
 
