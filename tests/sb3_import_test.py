@@ -133,8 +133,10 @@ class Sb3Import(unittest.TestCase):
         self.assertEqual(rc, 0, stderr)
         self.assertEqual(stderr, "")
         self.assertIn("m.pt: ", stdout)
+        def no_constants(name):  # strict JSON: no NaN or Infinity
+            raise AssertionError("m.json holds " + name)
         with open(os.path.join(self.dir, "m.json")) as f:
-            return torch.jit.load(out), json.load(f)
+            return torch.jit.load(out), json.load(f, parse_constant=no_constants)
 
     def refused(self, zip_path, expected, *extra, status=1):
         """one line containing `expected`, the status, and no file written at all"""

@@ -12,6 +12,7 @@ stderr, exit status 1, and no output file (temporary files + rename).
 import argparse
 import hashlib
 import json
+import math
 import os
 import sys
 import tempfile
@@ -93,15 +94,20 @@ def build(model_path, vn_path):
         "sb3_version": f.version,
         "obs_dim": obs_dim,
         "act_dim": act_dim,
-        "observation_low": f.obs_space.low.tolist(),
-        "observation_high": f.obs_space.high.tolist(),
-        "action_low": f.act_space.low.tolist(),
-        "action_high": f.act_space.high.tolist(),
+        "observation_low": json_bounds(f.obs_space.low),
+        "observation_high": json_bounds(f.obs_space.high),
+        "action_low": json_bounds(f.act_space.low),
+        "action_high": json_bounds(f.act_space.high),
     }
     sidecar.update(facts)
     sidecar["normalization"] = norm_facts
     sidecar["methods"] = ["value", "act", "forward"] + (["q"] if facts["q"] else [])
     return scripted, sidecar
+
+
+def json_bounds(values):
+    """Space bounds as strict JSON: an unbounded side (+-inf) is null."""
+    return [float(v) if math.isfinite(v) else None for v in values.tolist()]
 
 
 def check(scripted, sidecar):
@@ -128,7 +134,7 @@ def write_atomically(out_path, scripted, sidecar):
         torch.jit.save(scripted, temps[0])
         torch.jit.load(temps[0])  # it reads back
         with open(temps[1], "w") as stream:
-            json.dump(sidecar, stream, indent=2)
+            json.dump(sidecar, stream, indent=2, allow_nan=False)  # strict JSON
             stream.write("\n")
             stream.flush()
             os.fsync(stream.fileno())
