@@ -155,7 +155,9 @@ std::vector<PluginConfig> ReadPlugins(const YamlValue& value, const Task& task) 
     }
     if (auto params = m.Find("params")) {
       if (!params->IsNull()) {
-        for (const auto& [key, v] : params->Entries()) {
+        for (const auto& entry : params->Entries()) {
+          const std::string& key = entry.first;  // a named variable: lambdas may not capture bindings (C++17)
+          const YamlValue& v = entry.second;
           auto same = std::find_if(p.params.begin(), p.params.end(), [&](const auto& kv) { return kv.first == key; });
           if (same != p.params.end()) {
             same->second = ParamText(v);  // given beside a preset: replaces its value
