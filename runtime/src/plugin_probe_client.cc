@@ -140,6 +140,19 @@ std::string ProbePlugin(int fd, const std::string& path, const std::string& name
     const pid_t w = ::waitpid(pid, &status, WNOHANG);
     reaped = w == pid || (w < 0 && errno == ECHILD);
   }
+  // the child may exit between a poll that found nothing and waitpid: what it
+  // wrote is in the pipe, so read what is there (without blocking) before judging
+  while (reaped && !eof && report.size() < 4096) {
+    pollfd p{read_end.fd, POLLIN, 0};
+    if (::poll(&p, 1, 0) <= 0) break;
+    char buf[1024];
+    const ssize_t got = ::read(read_end.fd, buf, sizeof(buf));
+    if (got > 0) {
+      report.append(buf, static_cast<size_t>(got));
+    } else if (got == 0 || errno != EINTR) {
+      eof = true;
+    }
+  }
   if (!reaped) {
     ::kill(pid, SIGKILL);
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
