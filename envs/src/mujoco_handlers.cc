@@ -87,4 +87,47 @@ std::vector<std::string> TakeMujocoWarnings() {
   return out;
 }
 
+namespace {
+
+struct VfsFileCall {
+  mjVFS* vfs;
+  const char* name;
+  int size;
+  int result;
+};
+void MakeVfsFile(void* p) {
+  auto* c = static_cast<VfsFileCall*>(p);
+  c->result = mj_makeEmptyFileVFS(c->vfs, c->name, c->size);
+}
+
+}  // namespace
+
+mjModel* LoadBuiltinMjcf(const char* name, const char* text) {
+  const std::string where = std::string("built-in ") + name;
+  mjVFS vfs;
+  mj_defaultVFS(&vfs);
+  VfsFileCall call{&vfs, name, static_cast<int>(std::strlen(text)), 0};
+  try {
+    CallMujoco(where.c_str(), MakeVfsFile, &call);
+  } catch (...) {
+    mj_deleteVFS(&vfs);
+    throw;
+  }
+  if (call.result != 0) {
+    mj_deleteVFS(&vfs);
+    throw MujocoError(where + ": cannot create MuJoCo VFS entry");
+  }
+  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, name)], text, call.size);
+  // mj_loadXML is not guarded: MuJoCo runs it in C++ frames (a lock on its
+  // global model, strings) that a longjmp must not skip. It reports model
+  // errors by returning NULL with a message, and catches mju_error inside
+  // its compiler with its own thread-local handler; only its parser's
+  // out-of-memory paths reach ours, which then print one line and exit.
+  char error[1024] = "";
+  mjModel* model = mj_loadXML(name, &vfs, error, sizeof(error));
+  mj_deleteVFS(&vfs);
+  if (model == nullptr) throw MujocoError(where + ": MuJoCo could not load the model: " + error);
+  return model;
+}
+
 }  // namespace symx

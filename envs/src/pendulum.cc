@@ -4,12 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <mutex>
 #include <stdexcept>
 
 #include "symx/envs/mujoco_handlers.h"
 #include "symx/envs/seeding.h"
+#include "symx/envs/task_registry.h"
 #include "symx/envs/widowx_reach.h"  // BadActionError
 
 namespace symx {
@@ -25,19 +25,7 @@ constexpr double kPi = 3.14159265358979323846;
 // The most thetadot can change in one step: dt (3 g / 2 l + 3 max_torque / m l^2).
 constexpr double kMaxSpeedChange = kPendulumDt * (15.0 + 3.0 * kPendulumMaxTorque);
 
-double Outside(double x, double low, double high) { return std::max({0.0, low - x, x - high}); }
-
 // The MuJoCo calls made here, each run through CallMujoco (plain data only).
-struct VfsFileCall {
-  mjVFS* vfs;
-  const char* name;
-  int size;
-  int result;
-};
-void MakeVfsFile(void* p) {
-  auto* c = static_cast<VfsFileCall*>(p);
-  c->result = mj_makeEmptyFileVFS(c->vfs, c->name, c->size);
-}
 struct DataCall {
   const mjModel* model;
   mjData* data;
@@ -53,27 +41,7 @@ void MjStep(void* p) {
 
 mjModel* CompileBuiltin() {
   InstallMujocoHandlers();
-  mjVFS vfs;
-  mj_defaultVFS(&vfs);
-  VfsFileCall call{&vfs, kBuiltinName, static_cast<int>(std::strlen(kPendulumMjcf)), 0};
-  try {
-    CallMujoco("built-in pendulum.xml", MakeVfsFile, &call);
-  } catch (...) {
-    mj_deleteVFS(&vfs);
-    throw;
-  }
-  if (call.result != 0) {
-    mj_deleteVFS(&vfs);
-    throw MujocoError("built-in pendulum.xml: cannot create MuJoCo VFS entry");
-  }
-  std::memcpy(vfs.filedata[mj_findFileVFS(&vfs, kBuiltinName)], kPendulumMjcf, call.size);
-  // not guarded, as for widowx.xml (widowx_reach.cc says why)
-  char error[1024] = "";
-  mjModel* model = mj_loadXML(kBuiltinName, &vfs, error, sizeof(error));
-  mj_deleteVFS(&vfs);
-  if (model == nullptr) {
-    throw MujocoError(std::string("built-in pendulum.xml: MuJoCo could not load the model: ") + error);
-  }
+  mjModel* model = LoadBuiltinMjcf(kBuiltinName, kPendulumMjcf);
   if (model->nq != 1 || model->nv != 1 || model->nu != 1) {
     mj_deleteModel(model);
     throw MujocoError("built-in pendulum.xml: expected one hinge and one motor");
@@ -256,7 +224,7 @@ void PendulumTask::OutOfDistribution(const float* obs, bool starts, double* d) c
   d[0] = off_circle;
   d[1] = off_circle;
   const double limit = starts ? 1.0 : kPendulumMaxSpeed;
-  d[2] = Outside(obs[2], -limit, limit);
+  d[2] = DistanceOutside(obs[2], -limit, limit);
 }
 
 std::vector<PluginPreset> PendulumTask::Presets() const {

@@ -13,8 +13,6 @@ namespace {
 
 constexpr int kObs = 6, kAct = 2;
 
-double Outside(double x, double low, double high) { return std::max({0.0, low - x, x - high}); }
-
 }  // namespace
 
 PointMassBatch::PointMassBatch(int num_envs, PointMassOptions options)
@@ -168,7 +166,7 @@ void PointMassTask::StateFromObservation(const float* obs, double* s) const {
 
 void PointMassTask::OutOfDistribution(const float* obs, bool starts, double* d) const {
   std::fill(d, d + kObs, 0.0);
-  for (int k = 4; k < 6; ++k) d[k] = Outside(obs[k], -kPointMassGoalBox, kPointMassGoalBox);
+  for (int k = 4; k < 6; ++k) d[k] = DistanceOutside(obs[k], -kPointMassGoalBox, kPointMassGoalBox);
   if (starts && !options_.random_start) {
     d[0] = std::abs(obs[0]);
     d[1] = std::abs(obs[1]);

@@ -4,7 +4,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstring>
 #include <limits>
 #include <mutex>
 #include <stdexcept>
@@ -23,17 +22,6 @@ constexpr const char* kBuiltinName = "widowx.xml";
 
 // The MuJoCo calls made here, each run through CallMujoco (plain data only
 // between the guard and MuJoCo).
-struct VfsFileCall {
-  mjVFS* vfs;
-  const char* name;
-  int size;
-  int result;
-};
-void MakeVfsFile(void* p) {
-  auto* c = static_cast<VfsFileCall*>(p);
-  c->result = mj_makeEmptyFileVFS(c->vfs, c->name, c->size);
-}
-
 struct DataCall {
   const mjModel* model;
   mjData* data;
@@ -50,40 +38,11 @@ constexpr const char* kJointNames[kNumJoints] = {"joint_1", "joint_2", "joint_3"
                                                  "joint_5"};
 
 mjModel* CompileMjcf(const std::string& path) {
+  // the built-in MJCF goes through MuJoCo's virtual file system
+  if (path.empty()) return LoadBuiltinMjcf(kBuiltinName, kWidowXMjcf);
   char error[1024] = "";
-  mjModel* model = nullptr;
-  if (path.empty()) {
-    // the built-in MJCF goes through MuJoCo's virtual file system
-    mjVFS vfs;
-    mj_defaultVFS(&vfs);
-    VfsFileCall call{&vfs, kBuiltinName, static_cast<int>(std::strlen(kWidowXMjcf)), 0};
-    try {
-      CallMujoco("built-in widowx.xml", MakeVfsFile, &call);
-    } catch (...) {
-      mj_deleteVFS(&vfs);
-      throw;
-    }
-    const int size = call.size;
-    if (call.result != 0) {
-      mj_deleteVFS(&vfs);
-      throw MujocoError("built-in widowx.xml: cannot create MuJoCo VFS entry");
-    }
-    const int index = mj_findFileVFS(&vfs, kBuiltinName);
-    std::memcpy(vfs.filedata[index], kWidowXMjcf, size);
-    // mj_loadXML is not guarded: MuJoCo runs it in C++ frames (a lock on its
-    // global model, strings) that a longjmp must not skip. It reports model
-    // errors by returning NULL with a message, and catches mju_error inside
-    // its compiler with its own thread-local handler; only its parser's
-    // out-of-memory paths reach ours, which then print one line and exit.
-    model = mj_loadXML(kBuiltinName, &vfs, error, sizeof(error));
-    mj_deleteVFS(&vfs);
-  } else {
-    model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
-  }
-  if (model == nullptr) {
-    throw MujocoError((path.empty() ? std::string("built-in widowx.xml") : path) +
-                      ": MuJoCo could not load the model: " + error);
-  }
+  mjModel* model = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));  // not guarded: see LoadBuiltinMjcf
+  if (model == nullptr) throw MujocoError(path + ": MuJoCo could not load the model: " + error);
   return model;
 }
 

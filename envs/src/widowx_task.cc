@@ -28,8 +28,6 @@ TaskSpec WidowXSpec(const WidowXReachOptions& options) {
   return s;
 }
 
-double Outside(double x, double low, double high) { return std::max({0.0, low - x, x - high}); }
-
 }  // namespace
 
 WidowXReachTask::WidowXReachTask(WidowXReachOptions options)
@@ -101,12 +99,12 @@ void WidowXReachTask::StateFromObservation(const float* obs, double* state) cons
 // random_base).
 void WidowXReachTask::OutOfDistribution(const float* obs, bool starts, double* d) const {
   std::fill(d, d + kObsDim, 0.0);
-  for (int k = 0; k < 3; ++k) d[kObsGoal + k] = Outside(obs[kObsGoal + k], kGoalLow[k], kGoalHigh[k]);
+  for (int k = 0; k < 3; ++k) d[kObsGoal + k] = DistanceOutside(obs[kObsGoal + k], kGoalLow[k], kGoalHigh[k]);
   if (!starts) return;
   for (int j = 0; j < kNumJoints; ++j) {
     const double q = obs[kObsJoints + j];
     d[kObsJoints + j] = j == 0 && options_.start == StartMode::kRandomBase
-                            ? Outside(q, options_.base_low, options_.base_high)
+                            ? DistanceOutside(q, options_.base_low, options_.base_high)
                             : std::abs(q - kStartPose[j]);
   }
 }

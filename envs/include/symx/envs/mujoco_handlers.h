@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+struct mjModel_;
+
 namespace symx {
 
 class MujocoError : public std::runtime_error {
@@ -29,6 +31,11 @@ void InstallMujocoHandlers();
 // half-updated by an error (an mjData's stack, for one): discard or reset them.
 // Guards nest. The cost is one setjmp (a few ns).
 void CallMujoco(const char* what, void (*fn)(void* arg), void* arg);
+
+// Compiles an MJCF built into the library (`text`, named `name`, e.g.
+// "widowx.xml") through MuJoCo's virtual file system. Throws MujocoError
+// "built-in NAME: ..." if MuJoCo cannot load it. The caller owns the model.
+mjModel_* LoadBuiltinMjcf(const char* name, const char* text);
 
 // warnings MuJoCo reported since the last call (and clears them)
 std::vector<std::string> TakeMujocoWarnings();

@@ -41,6 +41,10 @@ std::shared_ptr<const Task> MakeTask(const std::string& name, const TaskParams& 
 const std::string* FindParam(const TaskParams& params, const std::string& key);
 double ParamDouble(const std::string& key, const std::string& text);
 std::vector<double> ParamDoubles(const std::string& key, const std::string& text);
+// How far x lies outside [low, high] (0 inside), for OutOfDistribution.
+inline double DistanceOutside(double x, double low, double high) {
+  return x < low ? low - x : x > high ? x - high : 0.0;
+}
 // Shortest text that reads back to the same double ("0.1", "-3.141592653589793").
 std::string ExactText(double value);
 
