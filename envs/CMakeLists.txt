@@ -13,6 +13,7 @@ add_library(symx_envs STATIC
   src/point_mass.cc
   src/pendulum.cc
   src/task_registry.cc
+  src/episode_runner.cc
   src/mujoco_handlers.cc
   ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc
   ${CMAKE_CURRENT_BINARY_DIR}/pendulum_mjcf.cc)

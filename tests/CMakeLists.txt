@@ -96,6 +96,7 @@ target_compile_definitions(verify_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} 
 add_dependencies(verify_command_test symx_test_plugins symx)
 # the task interface and registry, and point_mass end to end through the binary
 symx_add_test(task_test SOURCES task_test.cc LIBS symx_envs)
+symx_add_test(episode_runner_test SOURCES episode_runner_test.cc LIBS symx_envs)
 target_compile_definitions(task_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(task_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(task_test symx symx_test_plugins)

@@ -280,6 +280,27 @@ TEST_F(PointMassEndToEnd, RunWritesTheTasksMetrics) {
   EXPECT_THAT(Symx("run --no-progress " + *dir_ + "/run.yaml").out, HasSubstr("9 already done"));
 }
 
+// An episode that the task ends early (terminate: true) goes through the
+// trainer (its rollouts and its evaluation) and symx run.
+TEST_F(PointMassEndToEnd, TrainAndRunHandleEpisodesThatEndAtTheGoal) {
+  testing::WriteText(*dir_ + "/train_t.yaml",
+                     "task: point_mass\nterminate: true\nseeds: {first: 0, count: 1}\nsteps: 20000\n"
+                     "ensemble: 1\nthreads: 1\noutput: models_t\nlog: false\neval_episodes: 20\n");
+  const Result train = Symx("train " + *dir_ + "/train_t.yaml");
+  ASSERT_EQ(train.status, 0) << train.out;
+  EXPECT_THAT(ReadAll(*dir_ + "/models_t/a2c_seed000.json"), HasSubstr("\"terminate\": \"true\""));
+  testing::WriteText(*dir_ + "/run_t.yaml",
+                     "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\n"
+                     "env: {task: point_mass, terminate: true, episodes: 20, seed: 1000}\n"
+                     "models:\n  pm: models_t/*.pt\n"
+                     "plugins: [{name: mirror_y, preset: mirror_y}]\n"
+                     "policies:\n  base: {candidates: []}\n  mirror: {candidates: [mirror_y]}\n"
+                     "baseline: base\noutput: results_t\nfigures: false\n");
+  const Result run = Symx("run --no-progress " + *dir_ + "/run_t.yaml");
+  ASSERT_EQ(run.status, 0) << run.out;
+  EXPECT_THAT(ReadAll(*dir_ + "/results_t/config.resolved.yaml"), HasSubstr("terminate: true"));
+}
+
 TEST(TasksCommand, ListsEveryTaskWithItsKeysAndPresets) {
   const Result r = Symx("tasks");
   ASSERT_EQ(r.status, 0) << r.out;

@@ -131,6 +131,12 @@ std::shared_ptr<const PointMassTask> PointMassTask::FromParams(const TaskParams&
     }
     o.random_start = *start == "random";
   }
+  if (const std::string* terminate = FindParam(params, "terminate")) {
+    if (*terminate != "true" && *terminate != "false") {
+      throw TaskOptionError("terminate", "expected true or false, got '" + *terminate + "'");
+    }
+    o.terminate = *terminate == "true";
+  }
   return std::make_shared<const PointMassTask>(o);
 }
 
@@ -138,7 +144,9 @@ std::unique_ptr<TaskBatch> PointMassTask::MakeBatch(int num_envs) const {
   return std::make_unique<PointMassBatch>(num_envs, options_);
 }
 
-TaskParams PointMassTask::Options() const { return {{"start", StartLabel()}}; }
+TaskParams PointMassTask::Options() const {
+  return {{"start", StartLabel()}, {"terminate", options_.terminate ? "true" : "false"}};
+}
 
 void PointMassTask::SampleState(SplitMix64& rng, bool near_bounds, double* s, float* action) const {
   const double inner = kPointMassArena - 2.0 * kPointMassStep;  // one full step from the wall

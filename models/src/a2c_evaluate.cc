@@ -6,6 +6,7 @@
 #include <algorithm>
 
 #include "a2c_impl.h"
+#include "symx/envs/episode_runner.h"
 
 namespace symx {
 
@@ -21,28 +22,27 @@ std::vector<double> A2CEnsemble::Evaluate(int episodes, std::vector<double>* mea
   for (int m = 0; m < s.M; ++m) {
     for (int k = 0; k < B; ++k) env->ResetTraining(m * B + k, s.seeds[m], kEvalEpisodeBase + k);
   }
-  std::vector<float> x(static_cast<size_t>(s.M) * B * obs_dim), actions(static_cast<size_t>(s.M) * B * act_dim),
-      rewards(static_cast<size_t>(s.M) * B);
-  std::vector<double> ret(static_cast<size_t>(s.M) * B, 0.0);
+  std::vector<float> x(static_cast<size_t>(s.M) * B * obs_dim);
   at::Tensor xt = at::from_blob(x.data(), {s.M, B, obs_dim}, at::kFloat);
-  while (!env->done(0)) {
+  auto act = [&](int, const LiveSlots&, float* actions) {
     for (int m = 0; m < s.M; ++m) {
       s.NormalizeRows(m, env->observations() + m * B * obs_dim, x.data() + m * B * obs_dim, B);
     }
     at::Tensor mu = Forward(s.pa, xt).contiguous();
     const float* mud = mu.data_ptr<float>();
-    for (size_t i = 0; i < actions.size(); ++i) {
+    const size_t count = static_cast<size_t>(s.M) * B * act_dim;
+    for (size_t i = 0; i < count; ++i) {
       actions[i] = std::clamp(mud[i], s.action_low[i % act_dim], s.action_high[i % act_dim]);
     }
-    env->Step(actions.data(), rewards.data());
-    for (int i = 0; i < s.M * B; ++i) ret[i] += rewards[i];
-  }
+  };
+  // the episode loop and the success of symx run (envs/episode_runner.h)
+  const std::vector<EpisodeTally> tallies = PlayEpisodes(*env, s.task->spec(), act);
   for (int m = 0; m < s.M; ++m) {
     int hits = 0;
     double total = 0.0;
     for (int k = 0; k < B; ++k) {
-      hits += env->Success(m * B + k) ? 1 : 0;  // the task's definition, as symx run counts it
-      total += ret[m * B + k];
+      hits += tallies[m * B + k].success ? 1 : 0;
+      total += tallies[m * B + k].episode_return;
     }
     success[m] = static_cast<double>(hits) / B;
     if (mean_return) (*mean_return)[m] = total / B;

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "symx/envs/episode_runner.h"
 
 namespace symx {
 namespace {
@@ -31,7 +32,6 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
   const int act_dim = spec.act_dim;
   const std::unique_ptr<TaskBatch> owned = env.task->MakeBatch(batch);
   TaskBatch& sim = *owned;
-  std::vector<float> actions(static_cast<std::size_t>(batch) * act_dim), rewards(batch);
   std::vector<StepChoice> choices(batch);
 
   for (int first = 0; first < total; first += batch) {
@@ -44,40 +44,46 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       r.seed = env.seed;
       r.wins.assign(has_winner ? K1 : 0, 0);
     }
-    for (int t = 0; t < spec.episode_steps; ++t) {
+    auto act = [&](int t, const LiveSlots& live, float* actions) {
       if (stop != nullptr && stop->load(std::memory_order_relaxed)) throw Interrupted();
       try {
-        policy.Act(model, sim.observations(), batch, actions.data(), choices.data());
+        policy.Act(model, sim.observations(), batch, actions, choices.data());
       } catch (const Interrupted&) {
         throw;
       } catch (const std::exception& e) {
         throw std::runtime_error(Where(policy, first, first + n - 1, t) + ": " + e.what());
       }
       for (int i = 0; i < n * act_dim; ++i) {
-        if (!std::isfinite(actions[i])) {  // the model and plugins check theirs; this is the last guard
+        // the model and plugins check theirs; this is the last guard
+        if (live[i / act_dim] && !std::isfinite(actions[i])) {
           throw std::runtime_error(Where(policy, first + i / act_dim, first + i / act_dim, t) + ": model " +
                                    model.path() + ": the action is NaN or Inf at index " +
                                    std::to_string(i % act_dim));
         }
       }
-      sim.Step(actions.data(), rewards.data());
+    };
+    auto stepped = [&](int, const float*, const LiveSlots& live) {
+      int took = 0;
       for (int i = 0; i < n; ++i) {
-        EpisodeResult& r = results[first + i];
-        r.episode_return += rewards[i];
+        if (!live[i]) continue;
+        ++took;
         if (has_winner) {
+          EpisodeResult& r = results[first + i];
           r.wins[choices[i].winner] += 1;
           r.mean_value_gap += choices[i].value_gap;
         }
       }
-      if (steps_done != nullptr) steps_done->fetch_add(n, std::memory_order_relaxed);
-    }
+      if (steps_done != nullptr) steps_done->fetch_add(took, std::memory_order_relaxed);
+    };
+    const std::vector<EpisodeTally> tallies = PlayEpisodes(sim, spec, act, stepped);
     for (int i = 0; i < n; ++i) {
       EpisodeResult& r = results[first + i];
-      r.metrics.resize(spec.metrics.size());
-      sim.Metrics(i, r.metrics.data());
-      r.success = sim.Success(i);
-      r.mean_value_gap = has_winner ? r.mean_value_gap / spec.episode_steps
-                                    : std::numeric_limits<double>::quiet_NaN();
+      const EpisodeTally& tally = tallies[i];
+      r.episode_return = tally.episode_return;
+      r.metrics = tally.metrics;
+      r.success = tally.success;
+      r.mean_value_gap = has_winner && tally.steps > 0 ? r.mean_value_gap / tally.steps
+                                                       : std::numeric_limits<double>::quiet_NaN();
     }
   }
   return results;

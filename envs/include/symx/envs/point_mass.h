@@ -7,7 +7,10 @@
 // Observation, 6 float32: p x, p y, g - p x, g - p y, g x, g y.
 // Action, 2 float32 in [-1, 1]: p += 0.05 a, then p clipped to the arena.
 // Reward -|g - p| after each step; 50 steps; success: within 0.05 of the goal
-// after some step. Its own config key: start (center | random).
+// after some step. Its own config keys: start (center | random) and terminate
+// (true: the episode ends, terminal and not truncated, at the first step that
+// brings the point within 0.05 of the goal; the early end that the evaluator
+// and the trainer handle).
 // Mirror symmetries: y -> -y (obs 1, 3, 5; action 1) and x -> -x (obs 0, 2, 4; action 0).
 #pragma once
 
@@ -20,6 +23,7 @@ namespace symx {
 
 struct PointMassOptions {
   bool random_start = false;  // start: random (uniform in the arena) instead of center
+  bool terminate = false;     // terminate: true: the episode ends at the goal
 };
 
 inline constexpr double kPointMassArena = 1.0;    // |p_i| <= 1
@@ -38,8 +42,8 @@ class PointMassBatch : public TaskBatch {
   float StepOne(int env, const float* action) override;
   const float* observations() const override { return obs_.data(); }
   int step_count(int env) const override { return steps_[env]; }
-  bool done(int env) const override { return steps_[env] >= kPointMassSteps; }
-  bool truncated(int env) const override { return done(env); }
+  bool done(int env) const override { return steps_[env] >= kPointMassSteps || AtGoal(env); }
+  bool truncated(int env) const override { return steps_[env] >= kPointMassSteps && !AtGoal(env); }
   void Metrics(int env, double* out) const override;
   bool Success(int env) const override { return min_distance_[env] <= kPointMassSuccess; }
   void GetState(int env, double* state) const override;
@@ -50,6 +54,10 @@ class PointMassBatch : public TaskBatch {
   void Check(int env, const float* action) const;
   float StepChecked(int env, const float* action);
   void Observe(int env);
+  // the terminal state of terminate: true (after a step, not at the start)
+  bool AtGoal(int env) const {
+    return options_.terminate && steps_[env] > 0 && distance_[env] <= kPointMassSuccess;
+  }
 
   int num_envs_;
   PointMassOptions options_;
