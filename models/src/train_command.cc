@@ -22,6 +22,7 @@
 
 #include "symx/models/a2c.h"
 #include "symx/runtime/atomic_file.h"
+#include "symx/runtime/progress_line.h"
 #include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/worker_pool.h"
@@ -49,7 +50,7 @@ struct TrainRun {
   int64_t updates = 0;  // per model
   std::string run_key;
   std::vector<Chunk> chunks;
-  std::atomic<int64_t> model_updates_done{0};
+  std::atomic<int64_t>* env_steps_done = nullptr;  // the progress line's count
   std::atomic<bool> failed{false};
   std::mutex mutex;  // guards the rest
   std::string first_error;
@@ -153,7 +154,7 @@ void TrainChunk(TrainRun& run, const Chunk& chunk) {
   ens.Train(run.updates, [&](int64_t done) {
     if (StopRequested().load()) throw Stop();
     if (done - reported >= 50 || done == run.updates) {
-      run.model_updates_done += (done - reported) * m;
+      *run.env_steps_done += (done - reported) * m * run.c.hp.n_envs * run.c.hp.n_steps;
       reported = done;
       if (run.failed) throw Stop();
     }
@@ -184,40 +185,16 @@ void Worker(TrainRun& run) {
   }
 }
 
-// The progress line (on stderr, a terminal) until no thread is `running`.
-void ShowProgress(const TrainRun& run, const std::atomic<int>& running, size_t models, int64_t per_update,
-                  std::chrono::steady_clock::time_point t0) {
-  const int64_t model_updates_total = run.updates * static_cast<int64_t>(models);
-  while (running.load() > 0) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const double frac = model_updates_total > 0
-                            ? static_cast<double>(run.model_updates_done) / model_updates_total
-                            : 1.0;
-    const double eta = frac > 0 ? elapsed * (1.0 - frac) / frac : 0.0;
-    std::fprintf(stderr, "\rtrain: %zu models, %.1fM / %.1fM env steps (%.0f%%), %.0f s, eta %.0f s   ",
-                 models, run.model_updates_done * per_update / 1e6, model_updates_total * per_update / 1e6,
-                 100.0 * frac, elapsed, eta);
-    std::fflush(stderr);
-  }
-  std::fprintf(stderr, "\n");
-}
-
 // Runs the workers on the pool symx run uses (runtime/worker_pool.h: always
-// joined), with the progress line if `display`. A thread that cannot be
+// joined), with its progress line. A thread that cannot be
 // created stops the run: the ones already started see `failed`, finish their
 // current update batch and are joined. Returns that error, or "".
-std::string RunWorkers(TrainRun& run, int threads, bool display, size_t models, int64_t per_update,
-                       std::chrono::steady_clock::time_point t0) {
+std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line) {
   if (run.chunks.empty()) return "";
-  std::atomic<int> running{threads};
+  run.env_steps_done = &line.done();
   try {
-    WorkerPool pool(threads, &run.failed, [&](int) {
-      Worker(run);
-      running.fetch_sub(1);
-    });
-    if (display) ShowProgress(run, running, models, per_update, t0);
-    pool.Join();
+    WorkerPool pool(threads, &run.failed, [&](int) { Worker(run); });
+    pool.Join(&line);
   } catch (const std::exception& e) {
     run.failed = true;
     return std::string("threads: ") + e.what() + "; lower threads";
@@ -249,8 +226,9 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   run.chunks = MakeChunks(todo, c.ensemble, threads);
 
   const auto t0 = std::chrono::steady_clock::now();
-  const bool display = show_progress && ::isatty(STDERR_FILENO);
-  const std::string thread_error = RunWorkers(run, threads, display, todo.size(), per_update, t0);
+  ProgressLine line("train", "env steps", steps * static_cast<int64_t>(todo.size()), show_progress);
+  line.set_note([n = todo.size()] { return std::to_string(n) + " models"; });
+  const std::string thread_error = RunWorkers(run, threads, line);
   if (!thread_error.empty()) {
     std::cerr << "symx train: " << c.file << ": " << OneLine(thread_error) << "\n";
     return 1;

@@ -53,14 +53,6 @@ std::string ResumeCommand(const std::string& config_path, const RunOptions& opti
   return out + " " + ShellWord(config_path);
 }
 
-void ShowProgress(const std::atomic<int64_t>& steps, int64_t total_steps, int jobs_done, int jobs,
-                  double seconds) {
-  const double pct = total_steps ? 100.0 * steps.load() / total_steps : 100.0;
-  std::fprintf(stderr, "\r  %5.1f%%  jobs %d/%d  %.1f s  %.0fk steps/s   ", pct, jobs_done, jobs, seconds,
-               seconds > 0 ? steps.load() / seconds / 1000.0 : 0.0);
-  std::fflush(stderr);
-}
-
 void RemoveIfFile(const fs::path& path) {
   std::error_code ec;
   if (fs::is_regular_file(fs::symlink_status(path, ec)) || fs::is_symlink(fs::symlink_status(path, ec))) {
@@ -137,9 +129,13 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
   const TaskSpec& spec = config.env.task->spec();
   int resumed = 0;
   for (const auto& job : jobs) resumed += job.done;
+  const int to_run = static_cast<int>(jobs.size()) - resumed;
+  const int64_t total_steps = static_cast<int64_t>(to_run) * config.env.episodes * spec.episode_steps;
+  ProgressLine line("run", "steps", total_steps, progress);
+  std::atomic<int64_t>& steps = line.done();
   std::atomic<std::size_t> next{0};
-  std::atomic<int64_t> steps{0};
   std::atomic<int> finished{resumed};
+  line.set_note([&] { return "jobs " + std::to_string(finished.load()) + "/" + std::to_string(jobs.size()); });
   std::mutex error_mutex;
   std::string first_error;
   const auto start = std::chrono::steady_clock::now();
@@ -165,17 +161,8 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
       }
     }
   };
-  const int to_run = static_cast<int>(jobs.size()) - resumed;
   WorkerPool pool(std::min(config.threads, std::max(to_run, 0)), &StopRequested(), worker);
-  const bool show = progress && ::isatty(STDERR_FILENO);
-  const int64_t total_steps = static_cast<int64_t>(to_run) * config.env.episodes * spec.episode_steps;
-  while (show && finished.load() < static_cast<int>(jobs.size()) && !StopRequested().load()) {
-    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    ShowProgress(steps, total_steps, finished.load(), static_cast<int>(jobs.size()), s);
-    std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  }
-  pool.Join();
-  if (show) std::fprintf(stderr, "\r%80s\r", "");
+  pool.Join(&line);
   return {first_error, finished.load(), steps.load(),
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
 }
