@@ -1,21 +1,26 @@
 # envs: the task interface and registry, the MuJoCo WidowX reach environment
-# (batched, kinematic), the pendulum (Gymnasium Pendulum-v1 in MuJoCo) and the
+# (batched, kinematic), the pendulum (Gymnasium Pendulum-v1 in MuJoCo), the
+# reacher (Gymnasium Reacher-v5/v4, torque-driven MuJoCo physics) and the
 # point_mass example task.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/widowx.xml SYMX_WIDOWX_MJCF)
 configure_file(src/widowx_mjcf.cc.in ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc @ONLY)
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/pendulum.xml SYMX_PENDULUM_MJCF)
 configure_file(src/pendulum_mjcf.cc.in ${CMAKE_CURRENT_BINARY_DIR}/pendulum_mjcf.cc @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS widowx.xml pendulum.xml)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/reacher.xml SYMX_REACHER_MJCF)
+configure_file(src/reacher_mjcf.cc.in ${CMAKE_CURRENT_BINARY_DIR}/reacher_mjcf.cc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS widowx.xml pendulum.xml reacher.xml)
 
 add_library(symx_envs STATIC
   src/widowx_reach.cc
   src/widowx_task.cc
   src/point_mass.cc
   src/pendulum.cc
+  src/reacher.cc
   src/task_registry.cc
   src/mujoco_handlers.cc
   ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc
-  ${CMAKE_CURRENT_BINARY_DIR}/pendulum_mjcf.cc)
+  ${CMAKE_CURRENT_BINARY_DIR}/pendulum_mjcf.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/reacher_mjcf.cc)
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # PUBLIC: widowx_reach.h hands out mjModel pointers, and the tests call MuJoCo
 # through CallMujoco on corrupted copies of the model.

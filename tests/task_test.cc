@@ -28,13 +28,13 @@ TEST(TaskRegistry, ListsEachTaskOnceUnderItsSpecName) {
     names.push_back(entry.name);
     EXPECT_EQ(MakeTask(entry.name)->spec().name, entry.name);
   }
-  EXPECT_THAT(names, ::testing::UnorderedElementsAre("widowx_reach", "point_mass", "pendulum"));
+  EXPECT_THAT(names, ::testing::UnorderedElementsAre("widowx_reach", "point_mass", "pendulum", "reacher"));
   EXPECT_EQ(FindTask("nope"), nullptr);
-  EXPECT_EQ(TaskNameList(), "'widowx_reach', 'point_mass' or 'pendulum'");
+  EXPECT_EQ(TaskNameList(), "'widowx_reach', 'point_mass', 'pendulum' or 'reacher'");
 }
 
 TEST(TaskRegistry, RefusesUnknownTasksAndOptionsNamingThem) {
-  EXPECT_THROW(MakeTask("reacher"), std::invalid_argument);
+  EXPECT_THROW(MakeTask("cartpole"), std::invalid_argument);
   try {
     MakeTask("point_mass", {{"base_range", "0 1"}});
     FAIL() << "point_mass has no base_range";
@@ -146,7 +146,7 @@ TEST_P(EveryTask, EpisodesEndByTheTimeLimitWithMetricsAndSuccess) {
   EXPECT_EQ(env->step_count(1), 0) << "no slot steps when one action is bad";
 }
 
-INSTANTIATE_TEST_SUITE_P(Registered, EveryTask, ::testing::Values("widowx_reach", "point_mass", "pendulum"));
+INSTANTIATE_TEST_SUITE_P(Registered, EveryTask, ::testing::Values("widowx_reach", "point_mass", "pendulum", "reacher"));
 
 TEST(PointMass, StepsClipsAndRewards) {
   PointMassBatch env(1, {});
@@ -305,7 +305,7 @@ TEST_F(PointMassEndToEnd, ATaskOptionErrorNamesTheFileLineAndKey) {
   EXPECT_THAT(Symx("verify " + other).out, HasSubstr("unknown key 'base_range'"));
   const std::string unknown = testing::WriteText(*dir_ + "/bad3.yaml", "env: {task: cartpole}\nplugins: []\n");
   EXPECT_THAT(Symx("verify " + unknown).out,
-              HasSubstr("env.task: expected 'widowx_reach', 'point_mass' or 'pendulum', got 'cartpole'"));
+              HasSubstr("env.task: expected 'widowx_reach', 'point_mass', 'pendulum' or 'reacher', got 'cartpole'"));
 }
 
 }  // namespace

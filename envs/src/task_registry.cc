@@ -8,6 +8,7 @@
 
 #include "symx/envs/pendulum.h"
 #include "symx/envs/point_mass.h"
+#include "symx/envs/reacher.h"
 #include "symx/envs/widowx_task.h"
 
 namespace symx {
@@ -28,6 +29,11 @@ const std::vector<TaskEntry>& Tasks() {
        "Gymnasium Pendulum-v1 in MuJoCo (swing up and hold a torque-limited rod): 3 obs, 1 action, 200 steps",
        {},
        [](const TaskParams& p) -> std::shared_ptr<const Task> { return PendulumTask::FromParams(p); }},
+      {"reacher",
+       "Gymnasium Reacher-v5 in MuJoCo (a torque-driven two-link arm reaching a target): 10 obs, 2 actions, 50 steps",
+       {{"version", "v5 (default: 10 obs, distance after the step) or v4 (11 obs with dz, distance before)", false},
+        {"start", "gym (default: q ~ U(-0.1, 0.1)) or full_circle (q0 ~ U(-pi, pi))", false}},
+       [](const TaskParams& p) -> std::shared_ptr<const Task> { return ReacherTask::FromParams(p); }},
   };
   return tasks;
 }
