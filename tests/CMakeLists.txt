@@ -114,6 +114,16 @@ symx_add_test(pendulum_test SOURCES pendulum_test.cc LIBS symx_envs)
 target_compile_definitions(pendulum_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(pendulum_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(pendulum_test symx symx_test_plugins)
+# the reacher task: its dynamics against a direct mj_step, its symmetries over
+# whole episodes, and verify of its presets through the binary
+symx_add_test(reacher_test SOURCES reacher_test.cc LIBS symx_envs)
+target_compile_definitions(reacher_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+target_include_directories(reacher_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(reacher_test symx symx_test_plugins symx_plugin_planar_rotation)
+# plugins/planar_rotation through the real loader
+symx_add_test(planar_rotation_test SOURCES planar_rotation_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS} symx_envs)
+target_compile_definitions(planar_rotation_test PRIVATE ${SYMX_TEST_DEFINITIONS})
+add_dependencies(planar_rotation_test symx_test_plugins symx_plugin_planar_rotation)
 
 symx_add_test(compare_test SOURCES compare_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(compare_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
