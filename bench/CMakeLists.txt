@@ -2,6 +2,11 @@ add_executable(env_bench env_bench.cc)
 target_link_libraries(env_bench PRIVATE symx_envs benchmark::benchmark)
 target_compile_options(env_bench PRIVATE ${SYMX_WARNINGS})
 
+# the reacher's MuJoCo physics steps per second against a raw mj_step loop
+add_executable(reacher_bench reacher_bench.cc)
+target_link_libraries(reacher_bench PRIVATE symx_envs benchmark::benchmark)
+target_compile_options(reacher_bench PRIVATE ${SYMX_WARNINGS})
+
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_bench.cmake OPTIONAL)
 
 # needs the test models library (tests/support)

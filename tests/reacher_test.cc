@@ -14,12 +14,16 @@
 #include <vector>
 
 #include "run_shell.h"
+#include "symx/envs/mujoco_handlers.h"
 #include "symx/envs/reacher.h"
 #include "symx/envs/seeding.h"
 #include "symx/envs/task_registry.h"
 #include "temp_dir.h"
 
 namespace symx {
+
+extern const char kReacherMjcf[];  // envs/reacher.xml, built in
+
 namespace {
 
 using ::testing::HasSubstr;
@@ -124,24 +128,73 @@ TEST(Reacher, ObservationLayoutAtAKnownState) {
   EXPECT_EQ(o4[10], 0.0f) << "dz: the fingertip and the target are both at z 0.01";
 }
 
-// Each step equals Gymnasium's do_simulation on the same model, bit for bit.
+// ReacherModel() skips the collision stage (mjDSBL_CONTACT); on Gymnasium's
+// model as compiled, with contacts on, every number comes out the same.
+TEST(Reacher, ContactOffChangesNothing) {
+  mjModel* gym = LoadBuiltinMjcf("reacher.xml", kReacherMjcf);
+  const mjModel* ours = ReacherModel();
+  EXPECT_EQ(gym->opt.disableflags & mjDSBL_CONTACT, 0);
+  EXPECT_NE(ours->opt.disableflags & mjDSBL_CONTACT, 0);
+  mjData* a = mj_makeData(gym);
+  mjData* b = mj_makeData(ours);
+  SplitMix64 rng(11);
+  for (int episode = 0; episode < 20; ++episode) {
+    mj_resetData(gym, a);
+    mj_resetData(ours, b);
+    // arm anywhere, joint1 near its limit in half the episodes (the limit's constraint active)
+    a->qpos[0] = b->qpos[0] = rng.Uniform(-kPi, kPi);
+    a->qpos[1] = b->qpos[1] = episode % 2 == 0 ? rng.Uniform(-2.0, 2.0) : 2.95;
+    a->qpos[2] = b->qpos[2] = rng.Uniform(-0.2, 0.2);
+    a->qpos[3] = b->qpos[3] = rng.Uniform(-0.2, 0.2);
+    for (int t = 0; t < 2 * kReacherSteps; ++t) {
+      a->ctrl[0] = b->ctrl[0] = rng.Uniform(-1, 1);
+      a->ctrl[1] = b->ctrl[1] = rng.Uniform(-1, 1);
+      mj_step(gym, a);
+      mj_step(ours, b);
+      EXPECT_EQ(a->ncon, 0);
+      for (int i = 0; i < 4; ++i) {
+        ASSERT_EQ(a->qpos[i], b->qpos[i]) << "episode " << episode << " step " << t;
+        ASSERT_EQ(a->qvel[i], b->qvel[i]);
+      }
+      for (int i = 0; i < 3 * gym->nbody; ++i) ASSERT_EQ(a->xpos[i], b->xpos[i]);
+    }
+  }
+  mj_deleteData(a);
+  mj_deleteData(b);
+  mj_deleteModel(gym);
+}
+
+// Each step equals Gymnasium's do_simulation on the same model, bit for bit
+// (its own mjData kept from step to step, as Gymnasium does; the batch shares
+// one mjData between its slots).
 TEST(Reacher, StepsEqualADirectMjStepOfTheModel) {
   ReacherBatch env(1, {});
   GymReacher gym;
+  int at_limit = 0;
   for (int episode = 0; episode < 20; ++episode) {
+    // odd episodes: joint1 driven into its limit (the limit's constraint and
+    // the solver's warm start at work)
+    const bool push = episode % 2 == 1;
     env.Reset(0, 4, episode);
+    if (push) {
+      const State near = {0.3, 2.9, 0.1, 0.05, 0.0, 5.0};
+      env.SetState(0, near.data());
+    }
     gym.Set(StateOf(env));
     EXPECT_EQ(ObsOf(env), gym.Obs());
     SplitMix64 rng(100 + episode);
     for (int t = 0; t < kReacherSteps; ++t) {
-      const float a[2] = {static_cast<float>(rng.Uniform(-1, 1)), static_cast<float>(rng.Uniform(-1, 1))};
+      const float a[2] = {static_cast<float>(rng.Uniform(-1, 1)),
+                          static_cast<float>(push ? rng.Uniform(0.2, 1) : rng.Uniform(-1, 1))};
       env.StepOne(0, a);
       const double r = gym.Step(a);
       ASSERT_EQ(ObsOf(env), gym.Obs()) << "episode " << episode << " step " << t;
       ASSERT_EQ(env.last_reward(0), r);
       for (int i = 0; i < 4; ++i) ASSERT_EQ(gym.d->qpos[i], StateOf(env)[i]);
+      at_limit += gym.d->nefc > 0;
     }
   }
+  EXPECT_GT(at_limit, 100) << "the limit was reached";
 }
 
 TEST(Reacher, ZeroTorqueFromRestStaysAtRest) {

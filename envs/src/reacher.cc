@@ -69,6 +69,10 @@ mjModel* CompileBuiltin() {
   }
   g_ids.fingertip = fingertip;
   g_ids.target = target;
+  // Every geom has contype 0, so no pair can collide (ncon is always 0):
+  // skipping the collision stage changes no number and saves about a quarter
+  // of mj_step's time (tests/reacher_test.cc ContactOffChangesNothing).
+  model->opt.disableflags |= mjDSBL_CONTACT;
   return model;
 }
 
@@ -93,17 +97,12 @@ const mjModel* ReacherModel() {
 ReacherBatch::ReacherBatch(int num_envs, ReacherOptions options)
     : num_envs_(num_envs), obs_dim_(options.version == ReacherVersion::kV4 ? 11 : 10), options_(options) {
   if (num_envs <= 0) throw std::invalid_argument("ReacherBatch: num_envs must be >= 1");
-  const mjModel* m = ReacherModel();
-  data_.reserve(num_envs);
-  for (int i = 0; i < num_envs; ++i) {
-    DataCall call{m, nullptr};
-    CallMujoco("mj_makeData", MakeData, &call);
-    if (call.data == nullptr) {
-      for (mjData* d : data_) mj_deleteData(d);
-      throw MujocoError("mj_makeData: MuJoCo could not make the reacher's data");
-    }
-    data_.push_back(call.data);
-  }
+  model_ = ReacherModel();
+  DataCall call{model_, nullptr};
+  CallMujoco("mj_makeData", MakeData, &call);
+  if (call.data == nullptr) throw MujocoError("mj_makeData: MuJoCo could not make the reacher's data");
+  data_ = call.data;
+  slots_.assign(num_envs, Slot{});
   last_reward_.assign(num_envs, 0.0);
   last_reward_dist_.assign(num_envs, 0.0);
   distance_.assign(num_envs, 0.0);
@@ -113,9 +112,7 @@ ReacherBatch::ReacherBatch(int num_envs, ReacherOptions options)
   for (int i = 0; i < num_envs; ++i) Reset(i, 0, i);
 }
 
-ReacherBatch::~ReacherBatch() {
-  for (mjData* d : data_) mj_deleteData(d);
-}
+ReacherBatch::~ReacherBatch() { mj_deleteData(data_); }
 
 void ReacherBatch::Reset(int env, uint64_t seed, uint64_t episode) {
   SplitMix64 stream = EpisodeStream(seed, episode);
@@ -140,16 +137,44 @@ void ReacherBatch::ResetFrom(int env, SplitMix64& stream) {
   SetState(env, s);
 }
 
+// One mjData serves every slot (it stays in cache; one per slot, with
+// MuJoCo's 10 MB stack each, was 20% slower at 16 slots). Between steps a
+// slot keeps what a step of its own mjData would read back: qpos, qvel, the
+// solver's warm start and the time (the rest mj_step recomputes), and the
+// bodies' xpos, which Gymnasium reads as mj_step left them.
+void ReacherBatch::Load(int env) {
+  const Slot& s = slots_[env];
+  for (int i = 0; i < 4; ++i) {
+    data_->qpos[i] = s.qpos[i];
+    data_->qvel[i] = s.qvel[i];
+    data_->qacc_warmstart[i] = s.warmstart[i];
+  }
+  data_->time = s.time;
+}
+
+void ReacherBatch::Save(int env) {
+  Slot& s = slots_[env];
+  for (int i = 0; i < 4; ++i) {
+    s.qpos[i] = data_->qpos[i];
+    s.qvel[i] = data_->qvel[i];
+    s.warmstart[i] = data_->qacc_warmstart[i];
+  }
+  s.time = data_->time;
+  for (int k = 0; k < 3; ++k) {
+    s.fingertip[k] = data_->xpos[3 * g_ids.fingertip + k];
+    s.target[k] = data_->xpos[3 * g_ids.target + k];
+  }
+}
+
 void ReacherBatch::SetState(int env, const double* s) {
-  const mjModel* m = ReacherModel();
-  mjData* d = data_[env];
-  mj_resetData(m, d);
-  for (int i = 0; i < 4; ++i) d->qpos[i] = s[i];
-  d->qvel[0] = s[4];
-  d->qvel[1] = s[5];
-  d->qvel[2] = d->qvel[3] = 0.0;
-  DataCall call{m, d};
+  mj_resetData(model_, data_);
+  for (int i = 0; i < 4; ++i) data_->qpos[i] = s[i];
+  data_->qvel[0] = s[4];
+  data_->qvel[1] = s[5];
+  data_->qvel[2] = data_->qvel[3] = 0.0;
+  DataCall call{model_, data_};
   CallMujoco("mj_forward (reacher)", Forward, &call);
+  Save(env);
   steps_[env] = 0;
   last_reward_[env] = last_reward_dist_[env] = 0.0;
   distance_[env] = Distance(env);
@@ -158,33 +183,32 @@ void ReacherBatch::SetState(int env, const double* s) {
 }
 
 void ReacherBatch::GetState(int env, double* s) const {
-  const mjData* d = data_[env];
-  for (int i = 0; i < 4; ++i) s[i] = d->qpos[i];
-  s[4] = d->qvel[0];
-  s[5] = d->qvel[1];
+  const Slot& slot = slots_[env];
+  for (int i = 0; i < 4; ++i) s[i] = slot.qpos[i];
+  s[4] = slot.qvel[0];
+  s[5] = slot.qvel[1];
 }
 
 double ReacherBatch::Distance(int env) const {
   // get_body_com: the bodies' frame origins (xpos) as the last kinematics left them
-  const mjtNum* x = data_[env]->xpos;
-  const int f = 3 * g_ids.fingertip, t = 3 * g_ids.target;
-  const double dx = x[f] - x[t], dy = x[f + 1] - x[t + 1], dz = x[f + 2] - x[t + 2];
+  const Slot& s = slots_[env];
+  const double dx = s.fingertip[0] - s.target[0], dy = s.fingertip[1] - s.target[1],
+               dz = s.fingertip[2] - s.target[2];
   return std::sqrt(dx * dx + dy * dy + dz * dz);
 }
 
 void ReacherBatch::Observe(int env) {
-  const mjData* d = data_[env];
+  const Slot& s = slots_[env];
   float* o = obs_.data() + static_cast<size_t>(env) * obs_dim_;
-  o[0] = static_cast<float>(std::cos(d->qpos[0]));
-  o[1] = static_cast<float>(std::cos(d->qpos[1]));
-  o[2] = static_cast<float>(std::sin(d->qpos[0]));
-  o[3] = static_cast<float>(std::sin(d->qpos[1]));
-  o[4] = static_cast<float>(d->qpos[2]);
-  o[5] = static_cast<float>(d->qpos[3]);
-  o[6] = static_cast<float>(d->qvel[0]);
-  o[7] = static_cast<float>(d->qvel[1]);
-  const int f = 3 * g_ids.fingertip, t = 3 * g_ids.target;
-  for (int k = 0; k < obs_dim_ - 8; ++k) o[8 + k] = static_cast<float>(d->xpos[f + k] - d->xpos[t + k]);
+  o[0] = static_cast<float>(std::cos(s.qpos[0]));
+  o[1] = static_cast<float>(std::cos(s.qpos[1]));
+  o[2] = static_cast<float>(std::sin(s.qpos[0]));
+  o[3] = static_cast<float>(std::sin(s.qpos[1]));
+  o[4] = static_cast<float>(s.qpos[2]);
+  o[5] = static_cast<float>(s.qpos[3]);
+  o[6] = static_cast<float>(s.qvel[0]);
+  o[7] = static_cast<float>(s.qvel[1]);
+  for (int k = 0; k < obs_dim_ - 8; ++k) o[8 + k] = static_cast<float>(s.fingertip[k] - s.target[k]);
 }
 
 void ReacherBatch::Check(int env, const float* action) const {
@@ -198,8 +222,8 @@ void ReacherBatch::Check(int env, const float* action) const {
 }
 
 float ReacherBatch::StepChecked(int env, const float* action) {
-  const mjModel* m = ReacherModel();
-  mjData* d = data_[env];
+  mjData* d = data_;
+  Load(env);
   // v4: the distance before the step
   const double before = Distance(env);
   double ctrl_cost = 0.0;
@@ -210,8 +234,9 @@ float ReacherBatch::StepChecked(int env, const float* action) {
     d->ctrl[j] = a;
     ctrl_cost += a * a;
   }
-  DataCall call{m, d};
+  DataCall call{model_, d};
   CallMujoco("mj_step (reacher)", StepFrames, &call);
+  Save(env);
   const double after = Distance(env);
   const double dist = options_.version == ReacherVersion::kV4 ? before : after;
   last_reward_dist_[env] = -dist;

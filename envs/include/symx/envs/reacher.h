@@ -46,7 +46,8 @@ struct ReacherOptions {
   ReacherStart start = ReacherStart::kGym;
 };
 
-// The compiled built-in reacher.xml, shared by every batch of the process.
+// The compiled built-in reacher.xml, shared by every batch of the process
+// (contacts disabled: none can occur in this model, see reacher.cc).
 const mjModel_* ReacherModel();
 
 class ReacherBatch : public TaskBatch {
@@ -74,19 +75,27 @@ class ReacherBatch : public TaskBatch {
   // The slot's last reward in double (Step hands out floats) and its parts.
   double last_reward(int env) const { return last_reward_[env]; }
   double last_reward_dist(int env) const { return last_reward_dist_[env]; }
-  // The slot's MuJoCo data (tests compare it with a direct mj_step).
-  const mjData_* data(int env) const { return data_[env]; }
 
  private:
   void ResetFrom(int env, SplitMix64& stream);
   void Check(int env, const float* action) const;
   float StepChecked(int env, const float* action);
-  double Distance(int env) const;  // |xpos(fingertip) - xpos(target)| as the data holds it
+  double Distance(int env) const;  // |xpos(fingertip) - xpos(target)| as the last step left them
   void Observe(int env);
+  void Load(int env);  // the slot's state into the shared mjData
+  void Save(int env);  // and back
+
+  // What a slot's own mjData would carry from one step to the next.
+  struct Slot {
+    double qpos[4] = {}, qvel[4] = {}, warmstart[4] = {}, time = 0;
+    double fingertip[3] = {}, target[3] = {};  // the bodies' xpos
+  };
 
   int num_envs_, obs_dim_;
   ReacherOptions options_;
-  std::vector<mjData_*> data_;  // one per slot, over the one shared model
+  const mjModel_* model_ = nullptr;  // ReacherModel()
+  mjData_* data_ = nullptr;          // one, loaded with a slot's state for each step
+  std::vector<Slot> slots_;
   std::vector<double> last_reward_, last_reward_dist_, distance_, min_distance_;
   std::vector<int> steps_;
   std::vector<float> obs_;
