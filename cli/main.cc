@@ -143,10 +143,11 @@ int main(int argc, char** argv) {
   verify->add_flag("--isolate", verify_options.isolate, "run every plugin in a child process: a crash there is an error naming it (docs/isolation.md)");
 
   std::string train_config;
-  bool train_no_progress = false;
+  bool train_no_progress = false, train_schema = false;
   auto* train = app.add_subcommand("train", "train A2C models and export them as TorchScript");
-  train->add_option("config", train_config, "training config (YAML)")->required();
+  train->add_option("config", train_config, "training config (YAML)");
   train->add_flag("--no-progress", train_no_progress, "no progress display");
+  train->add_flag("--schema", train_schema, "print the hyperparameters' table (docs/models.md) and exit");
 
   // symx render (render/, docs/render.md)
   std::string render_config, render_camera, render_size;
@@ -272,6 +273,8 @@ int main(int argc, char** argv) {
   if (*plugins) return symx::PluginsCommand(plugins_config);
   if (*tasks) return symx::TasksCommand();
   if (*train) {
+    if (train_schema) return symx::PrintTrainSchema();
+    if (train_config.empty()) return UsageError("config: expected a training config (YAML)", "train");
     symx::UseSingleThreadedTorch();
     return symx::RunTrainCommand(train_config, !train_no_progress);
   }

@@ -510,5 +510,36 @@ TEST_F(A2CTest, TrainsOnItsOwnEpisodeStreams) {
   EXPECT_GT(std::abs(stats[kObsGoal] - eval_mean * n / count), 1e-3);
 }
 
+
+// The hyperparameters' one schema (models/src/hyperparameters.h) drives the
+// sidecar JSON (and through it the run key): it writes what the writer before
+// it wrote into the shipped sidecars; and docs/models.md holds the table it prints.
+// the sidecar line of the hyperparameters in a sidecar's text
+std::string HyperparametersLine(const std::string& json) {
+  const size_t at = json.find("\"hyperparameters\": ");
+  return at == std::string::npos ? "" : json.substr(at, json.find('\n', at) - at);
+}
+
+TEST_F(A2CTest, SidecarHyperparametersAreWrittenAsTheShippedModelsRecordThem) {
+  const std::string dir = TempFolder("schema");
+  ::testing::internal::CaptureStdout();
+  auto [rc, err] = RunOn(dir, kGoodConfig);
+  ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << err;
+  const std::string written = HyperparametersLine(ReadFile(dir + "/out/a2c_seed000.json"));
+  const std::string shipped =
+      HyperparametersLine(ReadFile(std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed000.json"));
+  ASSERT_FALSE(shipped.empty());
+  EXPECT_EQ(written, shipped);  // defaults, widowx_reach's action bounds [-2, 2]
+}
+
+TEST(TrainSchema, DocsHoldTheTableItPrints) {
+  testing::internal::CaptureStdout();
+  ASSERT_EQ(PrintTrainSchema(), 0);
+  const std::string table = testing::internal::GetCapturedStdout();
+  EXPECT_THAT(table, HasSubstr("| `hyperparameters.gamma` | `0.99` | a discount in [0, 1] | discount |"));
+  EXPECT_THAT(ReadFile(std::string(SYMX_SOURCE_DIR) + "/docs/models.md"), HasSubstr(table));
+}
+
 }  // namespace
 }  // namespace symx

@@ -26,6 +26,7 @@
 #include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/worker_pool.h"
+#include "hyperparameters.h"
 #include "train_config.h"
 #include "train_log.h"
 #include "train_sidecar.h"
@@ -247,6 +248,14 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads) -> {}\n",
                            todo.size(), steps, total, threads, c.output);
+  return 0;
+}
+
+int PrintTrainSchema() {
+  A2CHyperParams defaults;
+  SchemaTable table("hyperparameters.");
+  VisitHyperParams(table, defaults);
+  std::cout << SchemaTable::Header() << table.rows();
   return 0;
 }
 

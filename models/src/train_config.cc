@@ -9,6 +9,7 @@
 #include "symx/runtime/paths.h"
 #include "symx/runtime/task_config.h"
 #include "symx/runtime/yaml_reader.h"
+#include "hyperparameters.h"
 
 namespace fs = std::filesystem;
 
@@ -19,11 +20,6 @@ namespace {
 const std::vector<std::string> kRootKeys = {"seeds",  "steps",         "ensemble",  "threads",
                                             "output", "log",           "eval_episodes",
                                             "overwrite", "hyperparameters"};
-const std::vector<std::string> kHyperKeys = {
-    "n_envs",        "n_steps",   "learning_rate", "gamma",         "gae_lambda",
-    "vf_coef",       "ent_coef",  "max_grad_norm", "rms_alpha",     "rms_eps",
-    "hidden",        "log_std_init", "normalize_obs", "normalize_reward", "clip_obs",
-    "clip_reward",   "norm_epsilon"};
 
 // environments one ensemble may step at once (models x n_envs, models x eval_episodes)
 constexpr int64_t kMaxEnsembleSlots = 1000000;
@@ -79,36 +75,19 @@ std::string ParseOutput(const YamlValue& output, const std::string& config_path)
   return resolved;
 }
 
-// `hyperparameters`: each key overrides the default in `p`
+// `hyperparameters`: each key overrides the default in `p` (the schema: hyperparameters.h)
 void ParseHyperparameters(const YamlValue& value, A2CHyperParams& p) {
-  const YamlMap h(value, kHyperKeys);
-  p.n_envs = GetChecked<int>(h, "n_envs", p.n_envs, 1, 4096, "an env count from 1 to 4096");
-  p.n_steps = GetChecked<int>(h, "n_steps", p.n_steps, 1, 4096, "a rollout length from 1 to 4096");
-  p.learning_rate = GetChecked<double>(h, "learning_rate", p.learning_rate, 1e-12, 1.0,
-                                       "a learning rate in (0, 1]");
-  p.gamma = GetChecked<double>(h, "gamma", p.gamma, 0.0, 1.0, "a discount in [0, 1]");
-  p.gae_lambda = GetChecked<double>(h, "gae_lambda", p.gae_lambda, 0.0, 1.0, "a value in [0, 1]");
-  p.vf_coef = GetChecked<double>(h, "vf_coef", p.vf_coef, 0.0, 1e6, "a coefficient >= 0");
-  p.ent_coef = GetChecked<double>(h, "ent_coef", p.ent_coef, -1e6, 1e6, "a finite coefficient");
-  p.max_grad_norm = GetChecked<double>(h, "max_grad_norm", p.max_grad_norm, 0.0, 1e12,
-                                       "a norm in (0, 1e12]");
+  SchemaKeys keys;
+  VisitHyperParams(keys, p);
+  const YamlMap h(value, keys.keys);
+  SchemaReader reader(h);
+  VisitHyperParams(reader, p);
   // 0 used to mean "no clipping" silently; SB3 has no such convention
   if (p.max_grad_norm == 0.0) {
     h.Child("max_grad_norm")
         .Fail("expected a norm > 0, got 0 (omit the key for the default 0.5, or use a large "
               "value such as 1e12 to effectively disable clipping)");
   }
-  p.rms_alpha = GetChecked<double>(h, "rms_alpha", p.rms_alpha, 0.0, 1.0, "a value in [0, 1]");
-  p.rms_eps = GetChecked<double>(h, "rms_eps", p.rms_eps, 1e-20, 1.0, "a value in (0, 1]");
-  p.hidden = GetChecked<int>(h, "hidden", p.hidden, 1, 4096, "a layer width from 1 to 4096");
-  p.log_std_init = GetChecked<double>(h, "log_std_init", p.log_std_init, -20.0, 20.0,
-                                      "a value in [-20, 20]");
-  p.normalize_obs = h.Get<bool>("normalize_obs", p.normalize_obs);
-  p.normalize_reward = h.Get<bool>("normalize_reward", p.normalize_reward);
-  p.clip_obs = GetChecked<double>(h, "clip_obs", p.clip_obs, 1e-6, 1e12, "a positive clip");
-  p.clip_reward = GetChecked<double>(h, "clip_reward", p.clip_reward, 1e-6, 1e12, "a positive clip");
-  p.norm_epsilon = GetChecked<double>(h, "norm_epsilon", p.norm_epsilon, 0.0, 1.0,
-                                      "a value in [0, 1]");
 }
 
 // An ensemble steps all its models' environments at once, in training and in

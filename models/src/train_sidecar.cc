@@ -8,6 +8,7 @@
 #include "symx/envs/widowx_task.h"
 #include "symx/models/sidecar_json.h"
 #include "symx/models/trainer_version.h"
+#include "hyperparameters.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/text_util.h"
 
@@ -37,19 +38,10 @@ std::string TaskOptionsJson(const Task& task) {
 }
 
 // low, high: the task's action bounds (one pair for every component)
-std::string HyperJson(const A2CHyperParams& p, float low, float high) {
-  return fmt::format(
-      "{{\"algorithm\": \"A2C\", \"n_envs\": {}, \"n_steps\": {}, \"learning_rate\": {}, "
-      "\"lr_schedule\": \"constant\", \"gamma\": {}, \"gae_lambda\": {}, \"vf_coef\": {}, "
-      "\"ent_coef\": {}, \"max_grad_norm\": {}, \"optimizer\": \"RMSprop\", \"rms_alpha\": {}, "
-      "\"rms_eps\": {}, \"normalize_advantage\": false, \"net_arch\": {{\"pi\": [{}, {}], "
-      "\"vf\": [{}, {}]}}, \"activation\": \"tanh\", \"ortho_init\": true, \"log_std_init\": {}, "
-      "\"normalize_obs\": {}, \"normalize_reward\": {}, \"clip_obs\": {}, \"clip_reward\": {}, "
-      "\"norm_epsilon\": {}, \"action_clip\": [{}, {}]}}",
-      p.n_envs, p.n_steps, p.learning_rate, p.gamma, p.gae_lambda, p.vf_coef, p.ent_coef,
-      p.max_grad_norm, p.rms_alpha, p.rms_eps, p.hidden, p.hidden, p.hidden, p.hidden,
-      p.log_std_init, p.normalize_obs, p.normalize_reward, p.clip_obs, p.clip_reward,
-      p.norm_epsilon, low, high);
+std::string HyperJson(A2CHyperParams p, float low, float high) {
+  SchemaJsonWriter json;
+  VisitHyperParams(json, p, low, high);
+  return json.Json();
 }
 
 std::string HyperJson(const TrainConfig& c) {

@@ -13,4 +13,8 @@ namespace symx {
 // and stderr is a terminal.
 int RunTrainCommand(const std::string& config_path, bool show_progress);
 
+// `symx train --schema`: the `hyperparameters:` keys as the Markdown table of
+// docs/models.md, from their one schema (models/src/hyperparameters.h).
+int PrintTrainSchema();
+
 }  // namespace symx
