@@ -129,6 +129,8 @@ int main(int argc, char** argv) {
   verify->add_option("config", verify_config, "config declaring the plugins (YAML)")->required();
   verify->add_option("--plugin", verify_only, "only this plugin or composition (e.g. rotate_base+reflect_y)");
   verify->add_option("--states", verify_options.states, "interior states sampled")->check(IntegerIn(1, 100000000));
+  verify->add_option("--steps", verify_options.steps, "consecutive steps from each state (dynamics; default 1)")
+      ->check(IntegerIn(1, symx::kMaxVerifySteps));
   verify->add_option("--clip-states", verify_options.clip_states, "states sampled near the joint clip")
       ->check(IntegerIn(0, 100000000));
   verify->add_option("--tolerance", verify_options.tolerance, "max abs residual per index")
@@ -141,6 +143,11 @@ int main(int argc, char** argv) {
   verify->add_option("--model-episodes", verify_options.model_episodes, "episodes rolled out with --model")
       ->check(IntegerIn(1, 1000));
   verify->add_flag("--isolate", verify_options.isolate, "run every plugin in a child process: a crash there is an error naming it (docs/isolation.md)");
+
+  std::string discover_config;
+  auto* discover = app.add_subcommand("discover", "search signed permutations and rotations that verify accepts as symmetries");
+  discover->add_option("config", discover_config, "config naming the task (env:), its verify: and discover: sections (YAML)")
+      ->required();
 
   std::string train_config;
   bool train_no_progress = false;
@@ -184,7 +191,7 @@ int main(int argc, char** argv) {
 
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
-  std::vector<std::string> names = {"run", "verify", "plugins", "tasks", "train", "render"};  // workflow order
+  std::vector<std::string> names = {"run", "verify", "discover", "plugins", "tasks", "train", "render"};  // workflow order
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
     if (std::find(names.begin(), names.end(), sub->get_name()) == names.end()) names.push_back(sub->get_name());
   }
@@ -263,6 +270,12 @@ int main(int argc, char** argv) {
     if (verify->count("--model") > 0 && verify_options.model.empty()) {
       return UsageError("--model: expected a model file, got ''", "verify");
     }
+    // what the command line sets overrides the config's verify: section
+    for (const char* key : {"steps", "states", "clip_states", "tolerance", "seed"}) {
+      std::string flag = std::string("--") + key;
+      std::replace(flag.begin(), flag.end(), '_', '-');
+      if (verify->count(flag) > 0) verify_options.from_cli.push_back(key);
+    }
   }
   run_options.has_seed = run->count("--seed") > 0;
   run_options.progress = !no_progress;
@@ -287,6 +300,7 @@ int main(int argc, char** argv) {
     return symx::ImportSb3Command(import_options);
   }
   if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
+  if (*discover) return symx::DiscoverCommand(discover_config);
   if (*render) {
     if (!render_camera.empty() && !symx::ParseCamera(render_camera, &render_options.camera)) {
       return UsageError("--camera: expected AZIMUTH,ELEVATION,DISTANCE like 150,-25,0.95, got '" + render_camera + "'", "render");

@@ -69,6 +69,9 @@ add_library(symx_runtime STATIC
   src/verify_batch.cc
   src/verify_report.cc
   src/verify_command.cc
+  src/verify_setup.cc
+  src/symmetry_search.cc
+  src/discover_command.cc
   src/import_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_runtime PUBLIC symx_common symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)

@@ -272,7 +272,8 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
   c.file = file;
   c.dir = dir;
   YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
-                           "threads", "figures", "statistics"});
+                           "threads", "figures", "statistics",
+                           "verify", "discover"});  // read by verify_setup.cc and discover_command.cc
   const bool run = use == ConfigUse::kRun;
   if (run || top.Has("env")) c.env = ReadEnv(top.Child("env"));
   if (run || top.Has("models")) c.model_sets = ReadModels(top.Child("models"), c.dir);

@@ -61,7 +61,7 @@ Sample Draw(const Task& task, SplitMix64& rng, bool near_clip) {
 class Accumulator {
  public:
   Accumulator(std::string name, int dim) { r_.name = std::move(name); r_.per_index.assign(dim, 0.0); }
-  void Add(const std::vector<double>& residual, const Sample& s, double tolerance) {
+  void Add(const std::vector<double>& residual, const Sample& s, double tolerance, int step = -1) {
     ++r_.states;
     double worst = 0;
     int index = 0;
@@ -78,6 +78,7 @@ class Accumulator {
       r_.worst_index = index;
       r_.worst_state = s.state;
       r_.worst_action = s.action;
+      r_.worst_step = step;
     }
   }
   CheckResult result(bool judged = true) const {
@@ -112,7 +113,13 @@ std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& 
   Accumulator realizable("realizable", obs_dim), equivariance("equivariance", obs_dim),
       reward("reward", 1), invol("involution", obs_dim + spec.act_dim),
       in_distribution("in distribution", obs_dim);
-  std::vector<double> state_m(spec.state_dim()), outside(obs_dim);
+  std::vector<double> state_m(spec.state_dim()), outside(obs_dim), state_real(spec.state_dim()),
+      scratch(spec.state_dim());
+  // never past the episode's end (StepOne refuses a finished episode)
+  const int steps = std::clamp(std::min(options.steps, spec.episode_steps > 0 ? spec.episode_steps : options.steps),
+                               1, kMaxVerifySteps);
+  const bool multi = options.steps > 1;
+  uint64_t drawn = 0;
   for (const Sample& s : samples) {
     env.SetState(0, s.state.data());
     const Obs o = observation(0);
@@ -126,13 +133,43 @@ std::vector<CheckResult> RunChecks(const std::vector<const SymmetryTransform*>& 
     env.SetState(1, state_m.data());
     realizable.Add(AbsDiff(om, observation(1)), s, options.tolerance);
 
-    // equivariance and reward: step both with corresponding actions
-    const Action a = Back(chain, stages, s.action);
-    const float r_real = env.StepOne(0, a.data());
-    const float r_m = env.StepOne(1, s.action.data());
-    const Obs expected = ForwardWith(chain, stages, observation(0));  // same group element as at o
-    equivariance.Add(AbsDiff(expected, observation(1)), s, options.tolerance);
-    reward.Add({std::abs(static_cast<double>(r_real) - r_m)}, s, options.tolerance);
+    // equivariance and reward: step both with corresponding actions, `steps`
+    // times, keeping the group element chosen at s; a step from which a clip
+    // may bite (either state near the bounds) ends the run, as near-bounds
+    // states are judged apart
+    std::vector<double> eq(obs_dim, 0.0);
+    double rew = 0;
+    int eq_step = 1, rew_step = 1;
+    double eq_max = -1;
+    SplitMix64 action_rng(options.seed * 0x9E3779B97F4A7C15ULL + (++drawn) * 0xD1B54A32D192ED03ULL + starts);
+    Action am = s.action;
+    for (int k = 1; k <= steps; ++k) {
+      if (k > 1) {
+        if (env.done(0) || env.done(1)) break;
+        env.GetState(0, state_real.data());
+        env.GetState(1, state_m.data());
+        if (task.NearBounds(state_real.data()) || task.NearBounds(state_m.data())) break;
+        task.SampleState(action_rng, false, scratch.data(), am.data());
+      }
+      const Action a = Back(chain, stages, am);
+      const float r_real = env.StepOne(0, a.data());
+      const float r_m = env.StepOne(1, am.data());
+      const Obs expected = ForwardWith(chain, stages, observation(0));  // same group element as at o
+      const std::vector<double> d = AbsDiff(expected, observation(1));
+      const double worst = *std::max_element(d.begin(), d.end());
+      if (worst > eq_max) {
+        eq_max = worst;
+        eq_step = k;
+      }
+      for (int i = 0; i < obs_dim; ++i) eq[i] = std::max(eq[i], d[i]);
+      const double dr = std::abs(static_cast<double>(r_real) - r_m);
+      if (dr > rew) {
+        rew = dr;
+        rew_step = k;
+      }
+    }
+    equivariance.Add(eq, s, options.tolerance, multi ? eq_step : -1);
+    reward.Add({rew}, s, options.tolerance, multi ? rew_step : -1);
 
     if (involution) {
       std::vector<Obs> stages2;

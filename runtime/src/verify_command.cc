@@ -1,50 +1,15 @@
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <memory>
 #include <set>
 
 #include "symx/runtime/commands.h"
-#include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/verifier.h"
+#include "symx/runtime/verify_setup.h"
 
 namespace symx {
-namespace {
-
-
-// start states checked: those of the config's episodes, up to this many
-constexpr int kMaxStartStates = 10000;
-
-// The states the base policy of `path` visits in the first `episodes`
-// episodes of the config's task (every state before each step, with the
-// model's action there).
-TaskStateSet VisitedStates(const std::string& path, const EnvConfig& env, int episodes) {
-  const TaskSpec& spec = env.task->spec();
-  const std::unique_ptr<ActorCriticModel> model = ActorCriticModel::Load(path, spec.obs_dim, spec.act_dim);
-  const std::unique_ptr<TaskBatch> sim = env.task->MakeBatch(episodes);
-  for (int i = 0; i < episodes; ++i) sim->Reset(i, env.seed, i);
-  std::vector<float> actions(static_cast<std::size_t>(episodes) * spec.act_dim), rewards(episodes);
-  TaskStateSet set;
-  set.name = "visited by " + std::filesystem::path(path).filename().string() + " (" + std::to_string(episodes) +
-             " episodes)";
-  while (!sim->done(0)) {
-    model->Act(sim->observations(), episodes, actions.data());
-    for (int i = 0; i < episodes; ++i) {
-      TaskState s;
-      s.state.resize(spec.state_dim());
-      sim->GetState(i, s.state.data());
-      s.action.assign(&actions[i * spec.act_dim], &actions[(i + 1) * spec.act_dim]);
-      set.states.push_back(s);
-    }
-    sim->Step(actions.data(), rewards.data());
-  }
-  return set;
-}
-
-}  // namespace
 
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& given) {
   try {
@@ -53,9 +18,8 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     if (given.isolate) {
       for (auto& p : config.plugins) p.isolate = true;
     }
-    VerifyOptions options = given;
-    options.task = config.env.task;
-    options.run_batch = config.env.batch > 0 ? std::min(config.env.batch, config.env.episodes) : config.env.episodes;
+    VerifySetup setup = PrepareVerify(config_path, config, given);
+    const VerifyOptions& options = setup.options;
     const SymmetrySet set = SymmetrySet::Load(config, options.task->spec().obs_dim, options.task->spec().act_dim);
     // every declared plugin, then every composition the policies use
     std::vector<std::pair<std::string, std::vector<std::string>>> targets;
@@ -85,10 +49,8 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     }
     if (targets.empty()) throw ConfigError(config_path + ": declares no plugins to verify");
 
-    // the states the task really visits: its starts, and a model's rollouts
-    std::vector<TaskStateSet> task_sets = {
-        StartStates(*config.env.task, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
-    if (!options.model.empty()) task_sets.push_back(VisitedStates(options.model, config.env, options.model_episodes));
+    // the states the task really visits (its starts, and a model's rollouts): setup.task_sets
+    const std::vector<TaskStateSet>& task_sets = setup.task_sets;
 
     int failed = 0;
     std::vector<VerifyReport> reports;  // --json: printed together at the end

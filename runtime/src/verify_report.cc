@@ -73,12 +73,18 @@ std::string StateText(const CheckResult& c, const TaskSpec& spec) {
   return out + "action = " + tuple(c.worst_action.data(), c.worst_action.size(), "%.3f");
 }
 
+// " (step 3)": where over several steps the worst residual came ("" for one step)
+std::string StepText(const CheckResult& c) {
+  return c.worst_step >= 0 && c.worst_index >= 0 ? " (step " + std::to_string(c.worst_step) + ")" : "";
+}
+
 std::string CheckJson(const CheckResult& c, const TaskSpec& spec) {
   std::string out = "{\"name\": " + Quote(c.name) + ", \"judged\": " + (c.judged ? "true" : "false") +
                     ", \"states\": " + std::to_string(c.states) + ", \"within\": " + std::to_string(c.within) +
                     ", \"max_residual\": " + Num(c.max_residual) + ", \"worst_index\": " +
                     std::to_string(c.worst_index) + ", \"worst_at\": " + Quote(IndexName(c, spec)) +
                     ", \"passed\": " + (Passed(c) ? "true" : "false");
+  if (c.worst_step >= 0) out += ", \"worst_step\": " + std::to_string(c.worst_step);  // steps > 1 only
   if (!c.worst_detail.empty()) out += ", \"detail\": " + Quote(c.worst_detail);
   if (c.worst_index >= 0) {
     out += ", \"worst_state\": " + StateJson(c, spec);
@@ -116,6 +122,7 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
     for (const auto& c : set.checks) outside += c.name == "in distribution" ? c.states - c.within : 0;
   }
   std::string notes = r.state_dependent ? ", state-dependent" : "";
+  if (options.steps > 1) notes += ", " + std::to_string(options.steps) + " steps from each state";
   if (outside > 0) notes += ", " + std::to_string(outside) + " views outside the task's distribution";
   std::snprintf(line, sizeof(line), "%s: %s (tolerance %.1e%s)\n", r.label.c_str(), r.passed ? "PASS" : "FAIL",
                 options.tolerance, notes.c_str());
@@ -129,8 +136,8 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
     for (const auto& c : checks) {
       // a check that does not decide PASS/FAIL in a set that does says so
       const char* note = !judged_set || c.judged ? "" : Passed(c) ? "  (not judged)" : "  (WARNING, not judged)";
-      std::snprintf(line, sizeof(line), "  %-28s %5d/%-7d %-12.3e %s%s\n", c.name.c_str(), c.within, c.states,
-                    c.max_residual, IndexName(c, spec).c_str(), note);
+      std::snprintf(line, sizeof(line), "  %-28s %5d/%-7d %-12.3e %s%s%s\n", c.name.c_str(), c.within, c.states,
+                    c.max_residual, IndexName(c, spec).c_str(), StepText(c).c_str(), note);
       out += line;
     }
   };
@@ -161,8 +168,9 @@ std::string FormatReport(const VerifyReport& r, const VerifyOptions& options) {
       std::snprintf(line, sizeof(line), "  worst batch consistency row: %s: residual %.3e at %s\n",
                     c.worst_detail.c_str(), c.max_residual, IndexName(c, spec).c_str());
     } else {
-      std::snprintf(line, sizeof(line), "  worst %s state%s: %s: residual %.3e at %s\n", c.name.c_str(),
-                    where.c_str(), StateText(c, spec).c_str(), c.max_residual, IndexName(c, spec).c_str());
+      std::snprintf(line, sizeof(line), "  worst %s state%s: %s: residual %.3e at %s%s\n", c.name.c_str(),
+                    where.c_str(), StateText(c, spec).c_str(), c.max_residual, IndexName(c, spec).c_str(),
+                    StepText(c).c_str());
     }
     out += line;
   };
@@ -197,7 +205,8 @@ std::string VerifyJson(const std::string& config, const VerifyOptions& options,
   }
   for (int n : VerifyBatchSizes(options)) sizes += (sizes.empty() ? "" : ", ") + std::to_string(n);
   return "{\"config\": " + Quote(config) + ", \"task\": " + Quote(options.task->spec().name) + ", \"tolerance\": " + Num(options.tolerance) +
-         ", \"states\": " + std::to_string(options.states) + ", \"clip_states\": " +
+         ", \"states\": " + std::to_string(options.states) +
+         (options.steps > 1 ? ", \"steps\": " + std::to_string(options.steps) : std::string()) + ", \"clip_states\": " +
          std::to_string(options.clip_states) + ", \"seed\": " + std::to_string(options.seed) +
          ", \"batch_sizes\": [" + sizes + "], \"judge_distribution\": " +
          (options.judge_distribution ? "true" : "false") + ", \"model\": " +

@@ -28,6 +28,10 @@ int PluginsCommand(const std::string& config_path);  // empty path: search path 
 int TasksCommand();  // the task registry: sizes, config keys, metrics, presets
 // only: a plugin name or composition label ("a+b"); empty = all of them
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& options);
+// `symx discover CONFIG` (docs/discover.md): searches signed permutations and
+// the `discover:` section's rotations of the config's task, prints those
+// verify accepts as a config fragment; 1 with one line on bad input
+int DiscoverCommand(const std::string& config_path);
 // `symx import sb3 MODEL.zip [--vecnormalize FILE] -o OUT.pt` (docs/models.md):
 // runs share/symx/sb3/import_sb3.py; one line on stderr on failure
 struct ImportSb3Options {

@@ -32,6 +32,9 @@ namespace symx {
 
 struct VerifyOptions {
   int states = 2000;          // interior states
+  // consecutive steps from each state, with the same group element and fresh
+  // sampled actions (1: one step, as the paper's kinematic task needs)
+  int steps = 1;
   int clip_states = 500;      // states near the joint clip (0: that check is skipped)
   double tolerance = 1e-4;    // max abs residual per index
   uint64_t seed = 0;
@@ -45,9 +48,12 @@ struct VerifyOptions {
   bool isolate = false;             // run plugins in a child process (not yet wired)
   std::string model;                // roll out this model's base policy and check the visited states
   int model_episodes = 5;
+  // the `verify:` keys the command line set (they override the config's)
+  std::vector<std::string> from_cli;
 };
 
 inline constexpr int kMaxVerifyBatch = 65536;
+inline constexpr int kMaxVerifySteps = 1000;
 
 struct CheckResult {
   std::string name;   // realizable, equivariance, reward, involution, in distribution, batch consistency
@@ -56,6 +62,8 @@ struct CheckResult {
   double max_residual = 0;
   std::vector<double> per_index;          // max residual per observation (or action) index
   int worst_index = -1;                   // -1: nothing was checked
+  int worst_step = -1;                    // equivariance, reward: the step (1..steps) of the worst
+                                          // residual; -1 for the other checks
   // the worst state (the task's state vector, TaskSpec::state_blocks) and the action tried
   std::vector<double> worst_state;
   std::vector<float> worst_action;

@@ -1,0 +1,27 @@
+// What `symx verify` and `symx discover` share: the verify options a config
+// asks for (its `verify:` section, then the command line) and the states the
+// task really visits (its starts, and a model's rollouts).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "symx/runtime/run_config.h"
+#include "symx/runtime/verifier.h"
+
+namespace symx {
+
+struct VerifySetup {
+  VerifyOptions options;                // the config's task and run batch, its verify: keys, the CLI's
+  std::vector<TaskStateSet> task_sets;  // start states, and --model's visited states
+};
+
+// The config's `verify:` section (keys steps, states, clip_states, tolerance,
+// seed), read strictly: a bad key or value is a ConfigError "file:line:
+// verify.key: ...". Keys in options->from_cli are left as the CLI set them.
+void ReadVerifySection(const std::string& config_path, VerifyOptions* options);
+
+// The options and task state sets `symx verify` uses for this config.
+VerifySetup PrepareVerify(const std::string& config_path, const RunConfig& config, const VerifyOptions& given);
+
+}  // namespace symx
