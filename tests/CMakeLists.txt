@@ -33,6 +33,7 @@ set(SYMX_SIMPLE_TEST_PLUGINS
   turn_to
   stateful
   mixer
+  tilted_reflection
 )
 foreach(plugin ${SYMX_SIMPLE_TEST_PLUGINS})
   symx_add_plugin(${plugin} SOURCES plugins/${plugin}.cc OUTPUT_DIRECTORY ${SYMX_TEST_PLUGIN_DIR})

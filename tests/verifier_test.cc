@@ -10,11 +10,13 @@
 #include <cmath>
 
 #include "plugin_fixture.h"
+#include "symx/envs/task_registry.h"
 
 namespace symx {
 namespace {
 
 using ::testing::HasSubstr;
+using ::testing::Not;
 using testing::MakeTransform;
 
 VerifyOptions Small() {
@@ -225,6 +227,91 @@ TEST(Verifier, ChecksTheTasksOwnStartStates) {
   r = VerifySymmetry("mirror_x", {wrong.get()}, o, {random_starts});
   EXPECT_LT(Check(r.task_sets[0].checks, "realizable").within, 50);
   EXPECT_THAT(FormatReport(r, o), HasSubstr("worst realizable state (start states (random_base"));
+}
+
+// --- several consecutive steps (VerifyOptions::steps) ---
+
+// a plugin for pendulum (3 observations, 1 action) through the real loader
+std::unique_ptr<SymmetryTransform> PendulumTransform(const std::string& library,
+                                                     const std::vector<std::pair<std::string, std::string>>& params) {
+  return std::make_unique<SymmetryTransform>(
+      library, PluginLibrary::Open(library, {SYMX_TEST_PLUGIN_DIR, SYMX_PLUGIN_BUILD_DIR}), params, 3, 1);
+}
+
+VerifyOptions Pendulum(int steps) {
+  VerifyOptions o;
+  o.states = 300;
+  o.clip_states = 100;
+  o.steps = steps;
+  o.task = MakeTask("pendulum");
+  return o;
+}
+
+TEST(VerifierSteps, OneStepIsTodaysCheckAndReportsNoStep) {
+  auto paper = MakeTransform("reflection");
+  VerifyOptions one = Small();
+  one.steps = 1;
+  const VerifyReport r = VerifySymmetry("reflection", {paper.get()}, one);
+  EXPECT_EQ(Check(r.interior, "equivariance").worst_step, -1);
+  EXPECT_THAT(FormatReport(r, one), Not(HasSubstr("(step ")));
+  EXPECT_THAT(FormatReport(r, one), Not(HasSubstr("steps from each state")));
+  EXPECT_THAT(ReportJson(r, one.task->spec()), Not(HasSubstr("worst_step")));
+  EXPECT_THAT(VerifyJson("c.yaml", one, {r}, 0), Not(HasSubstr("\"steps\"")));
+}
+
+TEST(VerifierSteps, TheShippedWidowXSymmetriesHoldOverTenSteps) {
+  VerifyOptions ten = Small();
+  ten.steps = 10;
+  auto paper = MakeTransform("reflection");
+  auto full = MakeTransform("reflection", {{"obs_negate", "1 4 7 9 13"}, {"action_negate", "0 4"}});
+  auto rotation = MakeTransform("rotation");
+  for (const auto* t : {paper.get(), full.get(), rotation.get()}) {
+    const VerifyReport r = VerifySymmetry(t->name(), {t}, ten);
+    EXPECT_TRUE(r.passed) << FormatReport(r, ten);
+    const CheckResult& eq = Check(r.interior, "equivariance");
+    EXPECT_GE(eq.worst_step, 1);
+    EXPECT_LE(eq.worst_step, 10);
+    EXPECT_THAT(FormatReport(r, ten), HasSubstr("10 steps from each state"));
+    EXPECT_THAT(ReportJson(r, ten.task->spec()), HasSubstr("\"worst_step\": "));
+  }
+  // the rotation's q1 drifts toward the clip over many steps: the run stops
+  // before a step where the clip may bite, so interior states still pass
+  VerifyOptions many = Small();
+  many.steps = 60;
+  EXPECT_TRUE(VerifySymmetry("rotation", {rotation.get()}, many).passed);
+}
+
+TEST(VerifierSteps, PendulumReflectionHoldsOverTwentyStepsVelocitiesIncluded) {
+  auto reflect = PendulumTransform("reflection", {{"obs_negate", "1 2"}, {"action_negate", "0"}});
+  const VerifyReport r = VerifySymmetry("reflect", {reflect.get()}, Pendulum(20));
+  EXPECT_TRUE(r.passed) << FormatReport(r, Pendulum(20));
+}
+
+TEST(VerifierSteps, CatchesAWrongVelocitySignOnPendulumAtTheVelocity) {
+  // theta negated, thetadot kept: a reflection that forgets the velocity
+  auto wrong = PendulumTransform("permutation", {{"obs_signs", "1 -1 1"}, {"action_signs", "-1"}});
+  for (int steps : {1, 5}) {
+    const VerifyReport r = VerifySymmetry("no_velocity", {wrong.get()}, Pendulum(steps));
+    EXPECT_FALSE(r.passed) << steps;
+    EXPECT_EQ(Check(r.interior, "realizable").within, 300) << "every (theta, thetadot) is a state";
+    const CheckResult& eq = Check(r.interior, "equivariance");
+    EXPECT_LT(eq.within, 300);
+    EXPECT_EQ(eq.worst_index, 2) << "obs[2] thetadot";
+  }
+}
+
+TEST(VerifierSteps, ATransformRightForOneStepButWrongOverSeveralFailsOnlyWithSteps) {
+  // a reflection about an axis tilted by 1e-5 rad: one step shows ~1e-5, inside
+  // the tolerance; the upright pendulum's instability grows it past 1e-4
+  auto tilted = PendulumTransform("tilted_reflection", {});
+  const VerifyReport one = VerifySymmetry("tilted", {tilted.get()}, Pendulum(1));
+  EXPECT_TRUE(one.passed) << FormatReport(one, Pendulum(1));
+  const VerifyReport twenty = VerifySymmetry("tilted", {tilted.get()}, Pendulum(20));
+  EXPECT_FALSE(twenty.passed);
+  const CheckResult& eq = Check(twenty.interior, "equivariance");
+  EXPECT_LT(eq.within, 300);
+  EXPECT_GT(eq.worst_step, 1);
+  EXPECT_THAT(FormatReport(twenty, Pendulum(20)), HasSubstr("(step " + std::to_string(eq.worst_step) + ")"));
 }
 
 }  // namespace
