@@ -95,6 +95,11 @@ add_dependencies(run_command_test symx_test_plugins symx)
 symx_add_test(verify_command_test SOURCES verify_command_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
 target_compile_definitions(verify_command_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(verify_command_test symx_test_plugins symx)
+# symx discover: the search on the real tasks and plugins, and through the binary
+symx_add_test(discover_test SOURCES discover_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
+target_compile_definitions(discover_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+target_include_directories(discover_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(discover_test symx_test_plugins symx)
 # the task interface and registry, and point_mass end to end through the binary
 symx_add_test(task_test SOURCES task_test.cc LIBS symx_envs)
 target_compile_definitions(task_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")

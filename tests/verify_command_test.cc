@@ -161,5 +161,33 @@ TEST_F(VerifyCommandTest, IsolateGivesTheSameReportAndNamesAPluginThatCrashes) {
   EXPECT_THAT(a.err, HasSubstr("plugin 'boom': crashed in transform_action (SIGABRT)"));
 }
 
+// verify: section and --steps: a reflection about a slightly tilted axis is
+// within tolerance for one step and rejected over 20 (tests/plugins/tilted_reflection.cc)
+TEST_F(VerifyCommandTest, StepsFromTheVerifySectionAndTheCommandLineWhichWins) {
+  const std::string config = testing::WriteText(
+      dir_ + "/steps.yaml", "plugin_path: [" SYMX_TEST_PLUGIN_DIR "]\nenv: {task: pendulum}\n"
+                            "plugins: [{name: tilted, library: tilted_reflection}]\nverify: {steps: 20, states: 300, clip_states: 50}\n");
+  Result r = Symx("verify " + config, dir_);
+  EXPECT_EQ(r.status, 3) << r.out << r.err;
+  EXPECT_THAT(r.out, AllOf(HasSubstr("tilted: FAIL (tolerance 1.0e-04, 20 steps from each state)"), HasSubstr("(step ")));
+  r = Symx("verify " + config + " --steps 1", dir_);
+  EXPECT_EQ(r.status, 0) << r.out << r.err;
+  EXPECT_THAT(r.out, Not(HasSubstr("steps from each state")));
+  r = Symx("verify " + config + " --json", dir_);
+  EXPECT_EQ(r.status, 3);
+  EXPECT_THAT(r.out, AllOf(HasSubstr("\"states\": 300, \"steps\": 20, \"clip_states\": 50"), HasSubstr("\"worst_step\": ")));
+  EXPECT_EQ(Symx("verify " + config + " --steps 0", dir_).status, 2) << "usage error";
+}
+
+TEST_F(VerifyCommandTest, ABadVerifySectionIsOneLineNamingTheKey) {
+  const std::string config = testing::WriteText(
+      dir_ + "/bad.yaml", "env: {task: pendulum}\nplugins: [{name: r, preset: reflection}]\nverify:\n  stepz: 2\n");
+  const Result r = Symx("verify " + config, dir_);
+  EXPECT_EQ(r.status, 1);
+  EXPECT_EQ(r.out, "");
+  EXPECT_EQ(r.err, "symx verify: " + config +
+                       ":4: verify: unknown key 'stepz' (accepted: steps, states, clip_states, tolerance, seed)\n");
+}
+
 }  // namespace
 }  // namespace symx
