@@ -202,13 +202,14 @@ VerifyOptions PrefilterOptions(const VerifyOptions& o, int states) {
 int DiscoverCommand(const std::string& config_path) {
   try {
     const RunConfig config = LoadRunConfig(config_path, ConfigUse::kPluginsOnly);
-    const VerifySetup setup = PrepareVerify(config_path, config, VerifyOptions());
-    const VerifyOptions& options = setup.options;
+    const VerifyOptions options = VerifyOptionsFor(config_path, config, VerifyOptions());
     const Task& task = *options.task;
     const TaskSpec& spec = task.spec();
     DiscoverSection section = ReadDiscoverSection(config_path, spec);
     section.search.tolerance = options.tolerance;
     section.search.seed = options.seed;
+
+    const std::vector<TaskStateSet> task_sets = VerifyTaskSets(config, options);
 
     // 1. signed permutations, prefiltered on a few states
     const SearchResult found = SearchSignedPermutations(task, section.search);
@@ -260,7 +261,7 @@ int DiscoverCommand(const std::string& config_path) {
     std::vector<std::string> accepted_names, rejected;
     std::map<std::string, std::string> residuals;
     for (std::size_t i = 0; i < found.survivors.size(); ++i) {
-      const VerifyReport r = VerifySymmetry(linear_names[i], {&set.Get(linear_names[i])}, options, setup.task_sets);
+      const VerifyReport r = VerifySymmetry(linear_names[i], {&set.Get(linear_names[i])}, options, task_sets);
       residuals[linear_names[i]] = Residuals(r);
       if (r.passed) {
         accepted.push_back(found.survivors[i]);
@@ -275,7 +276,7 @@ int DiscoverCommand(const std::string& config_path) {
     for (const auto& name : rotation_names) {
       if (!VerifySymmetry(name, {&set.Get(name)}, cheap).passed) continue;
       ++rotations_prefiltered;
-      const VerifyReport r = VerifySymmetry(name, {&set.Get(name)}, options, setup.task_sets);
+      const VerifyReport r = VerifySymmetry(name, {&set.Get(name)}, options, task_sets);
       residuals[name] = Residuals(r);
       (r.passed ? rotations_accepted : rejected).push_back(name);
     }
@@ -305,7 +306,7 @@ int DiscoverCommand(const std::string& config_path) {
       chains.push_back({rot});
       for (const auto& name : accepted_names) {
         const std::vector<std::string> chain = {rot, name};
-        const VerifyReport r = VerifySymmetry(ChainLabel(chain), {&set.Get(rot), &set.Get(name)}, options, setup.task_sets);
+        const VerifyReport r = VerifySymmetry(ChainLabel(chain), {&set.Get(rot), &set.Get(name)}, options, task_sets);
         if (r.passed) {
           chains.push_back(chain);
         } else {
@@ -343,7 +344,7 @@ int DiscoverCommand(const std::string& config_path) {
     std::snprintf(line, sizeof(line),
                   "# verified as symx verify does (%d interior states, %d %s, %zu start states, %d step%s, tolerance "
                   "%.1e): %zu accepted, %zu rejected%s; %.2f s\n",
-                  options.states, options.clip_states, spec.near_bounds.c_str(), setup.task_sets[0].states.size(),
+                  options.states, options.clip_states, spec.near_bounds.c_str(), task_sets[0].states.size(),
                   options.steps, options.steps == 1 ? "" : "s", options.tolerance,
                   accepted.size() + rotations_accepted.size(), rejected.size(),
                   rejected.empty() ? "" : (" (" + JoinNames(rejected) + ")").c_str(), verify_seconds);

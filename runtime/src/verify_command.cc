@@ -18,8 +18,7 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     if (given.isolate) {
       for (auto& p : config.plugins) p.isolate = true;
     }
-    VerifySetup setup = PrepareVerify(config_path, config, given);
-    const VerifyOptions& options = setup.options;
+    const VerifyOptions options = VerifyOptionsFor(config_path, config, given);
     const SymmetrySet set = SymmetrySet::Load(config, options.task->spec().obs_dim, options.task->spec().act_dim);
     // every declared plugin, then every composition the policies use
     std::vector<std::pair<std::string, std::vector<std::string>>> targets;
@@ -49,8 +48,8 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     }
     if (targets.empty()) throw ConfigError(config_path + ": declares no plugins to verify");
 
-    // the states the task really visits (its starts, and a model's rollouts): setup.task_sets
-    const std::vector<TaskStateSet>& task_sets = setup.task_sets;
+    // the states the task really visits: its starts, and a model's rollouts
+    const std::vector<TaskStateSet> task_sets = VerifyTaskSets(config, options);
 
     int failed = 0;
     std::vector<VerifyReport> reports;  // --json: printed together at the end

@@ -77,18 +77,19 @@ void ReadVerifySection(const std::string& config_path, VerifyOptions* o) {
   if (!FromCli(*o, "seed")) o->seed = map.Get<uint64_t>("seed", o->seed);
 }
 
-VerifySetup PrepareVerify(const std::string& config_path, const RunConfig& config, const VerifyOptions& given) {
-  VerifySetup setup;
-  VerifyOptions& options = setup.options;
-  options = given;
+VerifyOptions VerifyOptionsFor(const std::string& config_path, const RunConfig& config, const VerifyOptions& given) {
+  VerifyOptions options = given;
   ReadVerifySection(config_path, &options);
   options.task = config.env.task;
   options.run_batch = config.env.batch > 0 ? std::min(config.env.batch, config.env.episodes) : config.env.episodes;
-  setup.task_sets = {StartStates(*config.env.task, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
-  if (!options.model.empty()) {
-    setup.task_sets.push_back(VisitedStates(options.model, config.env, options.model_episodes));
-  }
-  return setup;
+  return options;
+}
+
+std::vector<TaskStateSet> VerifyTaskSets(const RunConfig& config, const VerifyOptions& options) {
+  std::vector<TaskStateSet> sets = {
+      StartStates(*config.env.task, config.env.seed, std::min(config.env.episodes, kMaxStartStates))};
+  if (!options.model.empty()) sets.push_back(VisitedStates(options.model, config.env, options.model_episodes));
+  return sets;
 }
 
 }  // namespace symx

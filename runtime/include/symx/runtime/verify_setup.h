@@ -11,17 +11,17 @@
 
 namespace symx {
 
-struct VerifySetup {
-  VerifyOptions options;                // the config's task and run batch, its verify: keys, the CLI's
-  std::vector<TaskStateSet> task_sets;  // start states, and --model's visited states
-};
-
 // The config's `verify:` section (keys steps, states, clip_states, tolerance,
 // seed), read strictly: a bad key or value is a ConfigError "file:line:
 // verify.key: ...". Keys in options->from_cli are left as the CLI set them.
 void ReadVerifySection(const std::string& config_path, VerifyOptions* options);
 
-// The options and task state sets `symx verify` uses for this config.
-VerifySetup PrepareVerify(const std::string& config_path, const RunConfig& config, const VerifyOptions& given);
+// The options `symx verify` uses for this config: the given ones with the
+// config's task and run batch and its verify: keys.
+VerifyOptions VerifyOptionsFor(const std::string& config_path, const RunConfig& config, const VerifyOptions& given);
+
+// The states the task really visits: its start states, and with
+// options.model the states that model's base policy visits.
+std::vector<TaskStateSet> VerifyTaskSets(const RunConfig& config, const VerifyOptions& options);
 
 }  // namespace symx
