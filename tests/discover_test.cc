@@ -164,6 +164,19 @@ TEST_F(DiscoverCommandTest, PendulumReflectionOverSeveralStepsAndNoIdentity) {
   EXPECT_THAT(verify.out, HasSubstr("10 steps from each state"));
 }
 
+TEST_F(DiscoverCommandTest, PrintsNothingThatVerifyRejects) {
+  // over 50 steps the pendulum's instability grows the reflection's float
+  // rounding past 1e-4 (docs/verify.md): the one-step prefilter passes it, verify does not
+  const std::string config = testing::WriteText(dir_ + "/p50.yaml", "env: {task: pendulum}\nverify: {steps: 50}\n");
+  const Result d = Symx("discover " + config, dir_);
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_THAT(d.out, AllOf(HasSubstr("one-step equivariant 2 (identity included)"),
+                           HasSubstr("50 steps, tolerance 1.0e-04): 0 accepted, 1 rejected (reflection)"),
+                           HasSubstr("plugins: []\n"), Not(HasSubstr("- name:"))));
+  const std::string pasted = testing::WriteText(dir_ + "/v.yaml", "env: {task: pendulum}\nplugins: [{name: r, preset: reflection}]\nverify: {steps: 50}\n");
+  EXPECT_EQ(Symx("verify " + pasted, dir_).status, 3) << "verify rejects it too";
+}
+
 TEST_F(DiscoverCommandTest, BadInputIsOneLineNamingTheFileLineAndKey) {
   Result r = Symx("discover " + dir_ + "/missing.yaml", dir_);
   EXPECT_EQ(r.status, 1);
