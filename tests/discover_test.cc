@@ -13,7 +13,9 @@
 
 #include "run_shell.h"
 #include "symx/envs/task_registry.h"
+#include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_search.h"
+#include "symx/runtime/yaml_reader.h"
 #include "temp_dir.h"
 
 namespace symx {
@@ -97,6 +99,13 @@ TEST(SymmetrySearch, PermutationsComposeInChainOrder) {
   EXPECT_EQ(both[0], out[0]);
   EXPECT_EQ(both[1], out[1]);
   EXPECT_EQ(both[0], -5.0f);
+}
+
+TEST(DiscoverConfig, RunAndVerifyAcceptTheVerifyAndDiscoverSections) {
+  // read by verify_setup.cc and discover_command.cc; the run config reader lets them through
+  const YamlDocument doc = YamlDocument::Parse(
+      "env: {task: pendulum}\nverify: {steps: 5}\ndiscover: {prefilter_states: 4}\nplugins: []\n", "c.yaml");
+  EXPECT_NO_THROW(ReadRunConfig(doc, "c.yaml", "/tmp", ConfigUse::kPluginsOnly));
 }
 
 class DiscoverCommandTest : public ::testing::Test {
