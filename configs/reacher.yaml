@@ -24,4 +24,7 @@ policies:
   group: {candidates: [reflect, rotate_base, [rotate_base, reflect]]}
   rotations: {candidates: [rot90, rot180, rot270]}
 baseline: base
+# symx verify on this config checks each symmetry over 20 consecutive physics-driven steps
+# (velocities included), not one: docs/verify.md
+verify: {steps: 20}
 output: ../results/reacher

@@ -173,6 +173,24 @@ TEST_F(DiscoverCommandTest, PendulumReflectionOverSeveralStepsAndNoIdentity) {
   EXPECT_THAT(verify.out, HasSubstr("10 steps from each state"));
 }
 
+// the reacher (a torque-driven task): over 20 physics-driven steps the search
+// finds the reflection y -> -y (its preset), the reflection x -> -x (q0 -> pi -
+// q0) and their product, the rotation by 180 degrees: the Klein four-group.
+TEST_F(DiscoverCommandTest, ReacherReflectionsAndTheHalfTurnOverTwentySteps) {
+  const std::string env = "env: {task: reacher}\nverify: {steps: 20, states: 500, clip_states: 100}";
+  const std::string config = testing::WriteText(dir_ + "/r.yaml", env + "\n");
+  Result verify;
+  const Result d = DiscoverAndVerify(config, env, &verify);
+  ASSERT_EQ(d.status, 0) << d.err;
+  EXPECT_THAT(d.out, AllOf(HasSubstr("(the task's preset 'reflection')"),
+                           HasSubstr("params: {obs_signs: [1, 1, -1, -1, 1, -1, -1, -1, 1, -1], action_signs: [-1, -1]}"),
+                           HasSubstr("params: {obs_signs: [-1, 1, 1, -1, -1, 1, -1, -1, -1, 1], action_signs: [-1, -1]}"),
+                           HasSubstr("params: {obs_signs: [-1, 1, -1, 1, -1, -1, 1, 1, -1, -1], action_signs: [1, 1]}"),
+                           HasSubstr("20 steps"), HasSubstr("3 accepted, 0 rejected"), HasSubstr("generate: order 4\n")));
+  EXPECT_EQ(verify.status, 0) << verify.out << verify.err;
+  EXPECT_THAT(verify.out, HasSubstr("all 3 transforms are symmetries of reacher"));
+}
+
 TEST_F(DiscoverCommandTest, PrintsNothingThatVerifyRejects) {
   // over 50 steps the pendulum's instability grows the reflection's float
   // rounding past 1e-4 (docs/verify.md): the one-step prefilter passes it, verify does not
