@@ -1,10 +1,16 @@
 #!/usr/bin/env bash
 # Reruns Experiments 1 and 2 on the 200 shipped models and compares summary.json
-# and episodes.csv, byte for byte (the checkout's path replaced by <root>), with
-# the digests in tests/data/experiment_digests.txt, taken on main at 1e53c2a
-# before tasks became a registry (docs/tasks.md). A refactor of the engine must
-# keep them; a change that means to alter results updates the digests and says
-# why. Not part of ctest: LibTorch's float results may differ on another CPU.
+# and episodes.csv (the checkout's path replaced by <root>) with the digests in
+# tests/data/experiment_digests.txt. episodes.csv is hashed byte for byte;
+# summary.json without its "provenance" object (date, times, commit: different
+# every run), in a canonical form: parsed and written back by Python's json
+# (indent 2, keys in file order; numbers as the shortest text that reads back
+# to the same double, so no digit of a result is lost). The digests were taken
+# on main at 1e53c2a before tasks became a registry (docs/tasks.md), and
+# re-taken in this canonical form on b9b594d, before provenance was added. A
+# refactor of the engine must keep them; a change that means to alter results
+# updates the digests and says why. Not part of ctest: LibTorch's float
+# results may differ on another CPU.
 #   bash scripts/check_experiments_unchanged.sh [BUILD_DIR]     (about 90 s on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -12,12 +18,23 @@ build=${1:-$root/build}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 status=0
+# summary.json: drop "provenance", write back canonically; anything else: as is
+canonical() {
+  if [ "$1" = summary.json ]; then
+    python3 -c 'import json, sys
+s = json.load(sys.stdin)
+s.pop("provenance", None)
+sys.stdout.write(json.dumps(s, indent=2, ensure_ascii=False) + "\n")'
+  else
+    cat
+  fi
+}
 for e in 1 2; do
   "$build/bin/symx" run --no-progress --no-figures --fresh -o "$out/experiment$e" \
     "$root/configs/experiment$e.yaml" > "$out/experiment$e.log"
   for f in summary.json episodes.csv; do
     want=$(awk -v k="experiment$e/$f" '$1 == k {print $2}' "$root/tests/data/experiment_digests.txt")
-    got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | sha256sum | cut -d' ' -f1)
+    got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | canonical "$f" | sha256sum | cut -d' ' -f1)
     if [ "$got" = "$want" ]; then
       echo "experiment$e/$f: unchanged"
     else
