@@ -1,6 +1,7 @@
 # runtime: the engine. symx_common has no LibTorch in it (config, files).
 add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc src/stop_signals.cc src/text_util.cc src/paths.cc
-  src/sha256.cc src/csv.cc src/output_lock.cc src/statistics.cc src/worker_pool.cc src/progress_line.cc)
+  src/sha256.cc src/csv.cc src/output_lock.cc src/statistics.cc src/worker_pool.cc src/progress_line.cc
+  src/share_script.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp)
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
