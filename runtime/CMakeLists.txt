@@ -62,6 +62,7 @@ add_library(symx_runtime STATIC
   src/results_folder.cc
   src/compare_command.cc
   src/figures.cc
+  src/provenance.cc
   src/run_plan.cc
   src/run_command.cc
   src/plugins_command.cc
@@ -74,6 +75,21 @@ add_library(symx_runtime STATIC
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_runtime PUBLIC symx_common symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
+
+# symx's version and git commit for summary.json's provenance: a generated
+# source, written at configure time and checked again at every build (git
+# rev-parse and status, about 50 ms); rewritten only when its text changes, so
+# an unchanged commit rebuilds nothing. "unknown" outside a git checkout.
+set(SYMX_BUILD_INFO ${CMAKE_BINARY_DIR}/generated/symx_build_info.cc)
+set(SYMX_BUILD_INFO_COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${SYMX_BUILD_INFO}
+  -DVERSION=${PROJECT_VERSION} -P ${PROJECT_SOURCE_DIR}/cmake/SymxBuildInfo.cmake)
+execute_process(COMMAND ${SYMX_BUILD_INFO_COMMAND})
+add_custom_target(symx_build_info_update COMMAND ${SYMX_BUILD_INFO_COMMAND} BYPRODUCTS ${SYMX_BUILD_INFO} VERBATIM)
+add_library(symx_build_info STATIC ${SYMX_BUILD_INFO})
+target_include_directories(symx_build_info PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(symx_build_info PRIVATE ${SYMX_WARNINGS})
+add_dependencies(symx_build_info symx_build_info_update)
+target_link_libraries(symx_runtime PUBLIC symx_build_info)
 
 
 # the figure script sits at <prefix>/share/symx in the build and install trees

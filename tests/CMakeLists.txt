@@ -131,7 +131,8 @@ symx_add_test(compare_test SOURCES compare_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS
 target_compile_definitions(compare_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(compare_test symx_test_plugins symx)
 symx_add_test(results_tables_test SOURCES results_tables_test.cc LIBS symx_common)
-target_compile_definitions(results_tables_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+target_compile_definitions(results_tables_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>"
+  SYMX_VERSION="${PROJECT_VERSION}")
 target_include_directories(results_tables_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(results_tables_test symx_test_plugins symx)
 symx_add_test(cli_test SOURCES cli_test.cc)

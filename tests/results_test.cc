@@ -9,11 +9,16 @@
 #include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <regex>
 
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/csv.h"
+#include "symx/runtime/provenance.h"
 #include "symx/runtime/sha256.h"
+#include "symx/runtime/yaml_reader.h"
+#include "run_shell.h"
 #include "temp_dir.h"
 
 namespace symx {
@@ -292,6 +297,67 @@ TEST(FileSets, AFileThatCannotBeWrittenLeavesThePreviousSetWholeAndNoTemporaries
   set.Commit();
   EXPECT_EQ(ReadFile(dir + "/config.resolved.yaml"), "new config");
   EXPECT_EQ(ReadFile(dir + "/episodes.csv"), "new episodes");
+}
+
+// summary.json's provenance: the last object when set, absent when not (the
+// summaries of the unit tests above, and their digests, stay as they were)
+TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
+  RunSummary s = Summarize({Job("m0.pt", "base", 3, 4, -1.0)}, "base");
+  EXPECT_THAT(SummaryJson(s), Not(HasSubstr("provenance")));
+  Provenance p;
+  p.version = "9.8.7";
+  p.git_commit = "abc";
+  p.date = "2026-01-02T03:04:05Z";
+  p.cores = 16;
+  p.wall_seconds = 2.5;
+  p.evaluation_seconds = 1.25;
+  p.models = {{"/m/a \"b\".pt", "11"}, {"/m/c.pt", "22"}};
+  s.provenance = p;
+  const std::string json = SummaryJson(s);
+  EXPECT_THAT(json, HasSubstr("  ],\n  \"provenance\": {\n    \"symx_version\": \"9.8.7\",\n"
+                              "    \"git_commit\": \"abc\",\n    \"date_utc\": \"2026-01-02T03:04:05Z\",\n"
+                              "    \"cores\": 16,\n    \"wall_seconds\": 2.5,\n    \"evaluation_seconds\": 1.25,\n"
+                              "    \"model_sha256\": {\n      \"/m/a \\\"b\\\".pt\": \"11\",\n      \"/m/c.pt\": \"22\"\n    },\n"
+                              "    \"plugin_sha256\": {}\n  }\n}\n"));
+  const YAML::Node root = YAML::Load(json);  // still one JSON object, its groups untouched
+  EXPECT_EQ(root["provenance"]["model_sha256"]["/m/c.pt"].as<std::string>(), "22");
+  EXPECT_EQ(root["groups"].size(), 1u);
+}
+
+TEST(Provenance, HashesEachFileOnceAndNamesOneItCannotRead) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string abc = testing::WriteText(dir + "/abc.pt", "abc");
+  const std::string lib = testing::WriteText(dir + "/libx.so", "");
+  const Provenance p = MakeProvenance({abc, abc}, {lib, lib}, 0.5);
+  ASSERT_EQ(p.models.size(), 1u);
+  EXPECT_EQ(p.models[0].path, abc);
+  EXPECT_EQ(p.models[0].sha256, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");  // FIPS 180-2
+  ASSERT_EQ(p.plugins.size(), 1u);
+  EXPECT_EQ(p.plugins[0].sha256, "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+  EXPECT_EQ(p.evaluation_seconds, 0.5);
+  EXPECT_GE(p.wall_seconds, 0.0);
+  EXPECT_TRUE(std::regex_match(p.date, std::regex("20[0-9]{2}-[01][0-9]-[0-3][0-9]T[0-2][0-9]:[0-5][0-9]:[0-6][0-9]Z")))
+      << p.date;
+  try {
+    MakeProvenance({dir + "/gone.pt"}, {}, 0);
+    ADD_FAILURE() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_THAT(e.what(), HasSubstr(dir + "/gone.pt"));
+  }
+}
+
+// the commit compiled in is the checkout's HEAD now (the build refreshes it)
+TEST(Provenance, GitCommitIsTheCheckoutsHead) {
+  const testing::ShellResult head = testing::RunShell("git -C " SYMX_SOURCE_DIR " rev-parse HEAD 2>/dev/null");
+  const std::string commit = SymxGitCommit();
+  if (head.status != 0) {
+    EXPECT_EQ(commit, "unknown");
+    return;
+  }
+  const std::string sha = head.output.substr(0, head.output.find('\n'));
+  // "-dirty": tracked files differed from HEAD when it was built
+  EXPECT_THAT(commit, ::testing::AnyOf(sha, sha + "-dirty"));
+  EXPECT_STRNE(SymxVersion(), "");
 }
 
 }  // namespace

@@ -252,7 +252,8 @@ std::string SummaryJson(const RunSummary& s) {
     out += "      \"model_mean_return\": " + JsonArray(g.model_return, JsonNumber) + "\n";
     out += i + 1 < s.groups.size() ? "    },\n" : "    }\n";
   }
-  return out + "  ]\n}\n";
+  if (!s.provenance) return out + "  ]\n}\n";
+  return out + "  ],\n  \"provenance\": " + ProvenanceJson(*s.provenance, "  ") + "\n}\n";
 }
 
 std::string SummaryTable(const RunSummary& s) {

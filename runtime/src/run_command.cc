@@ -175,7 +175,12 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
   const fs::path out(config.output);
   std::vector<JobResult> results;
   for (auto& job : jobs) results.push_back(std::move(job.result));
-  const RunSummary summary = Summarize(results, config.baseline, config.statistics);
+  RunSummary summary = Summarize(results, config.baseline, config.statistics);
+  // every model and plugin library of the run, hashed again as they are now
+  std::vector<std::string> model_files, plugin_files;
+  for (const auto& r : results) model_files.push_back(r.model_file);
+  for (const auto& p : config.plugins) plugin_files.push_back(p.library);
+  summary.provenance = MakeProvenance(model_files, plugin_files, run.seconds);
   FileSet set;
   set.Add((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
   set.Add((out / "episodes.csv").string(), EpisodesCsv(results));

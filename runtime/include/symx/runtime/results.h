@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "symx/runtime/evaluator.h"
+#include "symx/runtime/provenance.h"
 #include "symx/runtime/statistics.h"
 
 namespace symx {
@@ -74,6 +75,7 @@ struct RunSummary {
   std::vector<GroupSummary> groups;
   stats::BootstrapOptions statistics;        // resamples, seed and confidence used
   std::vector<Comparison> comparisons;       // every policy but the baseline, per model set
+  std::optional<Provenance> provenance;      // summary.json's last object, if set (symx run sets it)
 };
 
 // Each estimate draws from its own stream, StreamSeed(seed, "<set>/<policy>/<what>"),
