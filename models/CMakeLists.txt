@@ -9,3 +9,8 @@ target_link_libraries(symx_train
   PUBLIC symx_envs symx_common symx_task_config
   PRIVATE ${TORCH_LIBRARIES} fmt::fmt Threads::Threads)
 target_compile_options(symx_train PRIVATE ${SYMX_WARNINGS})
+
+# symx train draws learning_curves.png with <prefix>/share/symx/learning_curves.py
+configure_file(${PROJECT_SOURCE_DIR}/scripts/learning_curves.py
+  ${CMAKE_BINARY_DIR}/share/symx/learning_curves.py COPYONLY)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/learning_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)

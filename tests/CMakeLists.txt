@@ -135,6 +135,12 @@ target_compile_definitions(results_tables_test PRIVATE ${SYMX_TEST_DEFINITIONS} 
   SYMX_VERSION="${PROJECT_VERSION}")
 target_include_directories(results_tables_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(results_tables_test symx_test_plugins symx)
+# symx train's learning curves (scripts/learning_curves.py) from a small real training run
+symx_add_test(learning_curves_test SOURCES learning_curves_test.cc LIBS symx_common)
+target_compile_definitions(learning_curves_test PRIVATE SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SYMX_BINARY="$<TARGET_FILE:symx>")
+target_include_directories(learning_curves_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(learning_curves_test symx)
 symx_add_test(cli_test SOURCES cli_test.cc)
 target_compile_definitions(cli_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)

@@ -23,6 +23,7 @@
 #include "symx/models/a2c.h"
 #include "symx/runtime/atomic_file.h"
 #include "symx/runtime/progress_line.h"
+#include "symx/runtime/share_script.h"
 #include "symx/runtime/stop_signals.h"
 #include "symx/runtime/text_util.h"
 #include "symx/runtime/worker_pool.h"
@@ -202,6 +203,18 @@ std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line) {
   return "";
 }
 
+// learning_curves.png from the folder's training logs (scripts/learning_curves.py);
+// like symx run's figures, a failure (no python3 or matplotlib) is one warning line
+void DrawLearningCurves(const std::string& folder) {
+  const std::string script = ShareScriptPath("learning_curves.py");
+  std::string error = "learning_curves.py not found next to the symx binary (share/symx)";
+  if (!script.empty() && RunPythonScript(script, {folder, "--quiet"}, &error)) {
+    std::cout << "train: learning curves: " << (fs::path(folder) / "learning_curves.png").string() << "\n";
+  } else {
+    std::cerr << "symx train: warning: no learning curves drawn: " << error << "\n";
+  }
+}
+
 }  // namespace
 
 int RunTrainCommand(const std::string& config_path, bool show_progress) {
@@ -247,6 +260,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads) -> {}\n",
                            todo.size(), steps, total, threads, c.output);
+  if (c.log && c.figures) DrawLearningCurves(c.output);
   return 0;
 }
 

@@ -18,7 +18,7 @@ namespace {
 // beside `task:` and the task's own keys
 const std::vector<std::string> kRootKeys = {"seeds",  "steps",         "ensemble",  "threads",
                                             "output", "log",           "eval_episodes",
-                                            "overwrite", "hyperparameters"};
+                                            "overwrite", "hyperparameters", "figures"};
 const std::vector<std::string> kHyperKeys = {
     "n_envs",        "n_steps",   "learning_rate", "gamma",         "gae_lambda",
     "vf_coef",       "ent_coef",  "max_grad_norm", "rms_alpha",     "rms_eps",
@@ -145,6 +145,7 @@ TrainConfig ParseConfig(const std::string& path) {
   c.ensemble = GetChecked<int>(map, "ensemble", 50, 1, 10000, "a positive ensemble size");
   c.threads = GetChecked<int>(map, "threads", 2, 1, 256, "a thread count from 1 to 256");
   c.log = map.Get<bool>("log", true);
+  c.figures = map.Get<bool>("figures", true);
   c.overwrite = map.Get<bool>("overwrite", false);
   c.eval_episodes = GetChecked<int>(map, "eval_episodes", 100, 0, 100000,
                                     "a number of evaluation episodes >= 0");

@@ -20,6 +20,7 @@ struct TrainConfig {
   int threads = 2;
   std::string output;  // resolved
   bool log = true;
+  bool figures = true;  // learning_curves.png from the logs (needs log)
   int eval_episodes = 100;
   bool overwrite = false;
   A2CHyperParams hp;
