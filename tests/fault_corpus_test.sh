@@ -21,6 +21,12 @@ cd "$work" || exit 1
 cp "$src/models/exp1/a2c_seed000.pt" m0.pt
 cp "$src/models/exp1/a2c_seed001.pt" m1.pt
 
+# same_summary A B: two summary.json hold the same results (their provenance,
+# summary.json's last object with the date and times, left out)
+same_summary() {
+  cmp -s <(sed '/^  "provenance": {$/,$d' "$1") <(sed '/^  "provenance": {$/,$d' "$2")
+}
+
 # expect NAME RC TEXT CMD...: run CMD in $work, compare; the verdict goes to results/NAME
 expect() {
   local name=$1 want_rc=$2 text=$3
@@ -213,7 +219,7 @@ for sig in INT TERM; do
     echo "FAIL $name: exit $rc: $(cat "results/$name.err")" > "results/$name"
   else
     "$symx" run long.yaml --no-progress -o "out_$name" > /dev/null 2>&1
-    if cmp -s fresh/episodes.csv "out_$name/episodes.csv" && cmp -s fresh/summary.json "out_$name/summary.json"; then
+    if cmp -s fresh/episodes.csv "out_$name/episodes.csv" && same_summary fresh/summary.json "out_$name/summary.json"; then
       echo "ok   $name" > "results/$name"
     else
       echo "FAIL $name: resumed results differ from a fresh run" > "results/$name"
@@ -242,7 +248,7 @@ change() {
   rm -rf "resumed_$name" && cp -r fresh "resumed_$name"
   "$symx" run "change_$name.yaml" --no-progress -o "resumed_$name" > /dev/null 2>&1
   if cmp -s "fresh_$name/episodes.csv" "resumed_$name/episodes.csv" &&
-     cmp -s "fresh_$name/summary.json" "resumed_$name/summary.json"; then
+     same_summary "fresh_$name/summary.json" "resumed_$name/summary.json"; then
     echo "ok   resume_after_$name" > "results/resume_after_$name"
   else
     echo "FAIL resume_after_$name: results differ from a fresh run" > "results/resume_after_$name"

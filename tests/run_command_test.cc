@@ -31,6 +31,12 @@ namespace fs = std::filesystem;
 
 using Result = testing::ShellResult;
 
+// summary.json without its last object, "provenance" (date and times differ every run)
+std::string ResultsOf(const std::string& summary_file) {
+  const std::string text = ReadFile(summary_file);
+  return text.substr(0, text.rfind(",\n  \"provenance\": "));
+}
+
 Result Symx(const std::string& args) {
   const std::string command = std::string(SYMX_BINARY) + " " + args + " 2>&1";
   return testing::RunShell(command);
@@ -297,7 +303,7 @@ TEST_F(RunCommandTest, AStatefulPluginGivesTheSameEpisodesWithOneOrTwoThreads) {
   const Result two = Symx("run -j 2 --output " + dir_ + "/two " + config);
   ASSERT_EQ(two.status, 0) << two.output;
   EXPECT_EQ(ReadFile(dir_ + "/two/episodes.csv"), ReadFile(dir_ + "/one/episodes.csv"));
-  EXPECT_EQ(ReadFile(dir_ + "/two/summary.json"), ReadFile(dir_ + "/one/summary.json"));
+  EXPECT_EQ(ResultsOf(dir_ + "/two/summary.json"), ResultsOf(dir_ + "/one/summary.json"));
   // and a job's numbers do not depend on which jobs ran before it in the process
   const Result alone = Symx("run -j 1 --policy counted_twice --output " + dir_ + "/alone " + config);
   ASSERT_EQ(alone.status, 0) << alone.output;
@@ -330,12 +336,13 @@ TEST_F(RunCommandTest, AResumedRunWritesTheSameBytesAsAnUninterruptedOne) {
   const Result resumed = Symx("run --output " + dir_ + "/parts " + config);
   ASSERT_EQ(resumed.status, 0) << resumed.output;
   EXPECT_THAT(resumed.output, HasSubstr("3 already done"));
-  for (const char* file : {"/episodes.csv", "/summary.json", "/jobs/test__m0__both.csv"}) {
+  for (const char* file : {"/episodes.csv", "/jobs/test__m0__both.csv"}) {
     EXPECT_EQ(ReadFile(dir_ + "/parts" + file), ReadFile(dir_ + "/whole" + file)) << file;
   }
+  EXPECT_EQ(ResultsOf(dir_ + "/parts/summary.json"), ResultsOf(dir_ + "/whole/summary.json"));
   // all resumed: still the same bytes
   ASSERT_EQ(Symx("run --output " + dir_ + "/parts " + config).status, 0);
-  EXPECT_EQ(ReadFile(dir_ + "/parts/summary.json"), ReadFile(dir_ + "/whole/summary.json"));
+  EXPECT_EQ(ResultsOf(dir_ + "/parts/summary.json"), ResultsOf(dir_ + "/whole/summary.json"));
   EXPECT_EQ(ReadFile(dir_ + "/parts/episodes.csv"), ReadFile(dir_ + "/whole/episodes.csv"));
 }
 
