@@ -43,6 +43,7 @@ find_package(Threads REQUIRED)
 set(SYMX_PLUGIN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${SYMX_PLUGIN_DIR_NAME})
 include(cmake/SymxPlugin.cmake)
 
+add_subdirectory(common)
 add_subdirectory(envs)
 add_subdirectory(runtime)
 add_subdirectory(plugins)

@@ -35,5 +35,5 @@ add_dependencies(plugin_probe_bench symx_plugin_reflection symx_plugin_probe)
 
 # the end-of-run statistics (bootstrap intervals, tests, profile) at Experiment 1's size
 add_executable(statistics_bench statistics_bench.cc)
-target_link_libraries(statistics_bench PRIVATE symx_common benchmark::benchmark)
+target_link_libraries(statistics_bench PRIVATE symx_statistics benchmark::benchmark)
 target_compile_options(statistics_bench PRIVATE ${SYMX_WARNINGS})

@@ -14,7 +14,7 @@
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 #ifndef SYMX_VERSION
 #define SYMX_VERSION "unknown"

@@ -11,9 +11,9 @@ plugins:
   - {name: reflect, preset: reflection}                # obs 2 3 5 6 7 9, actions 0 1 negated
   - {name: rotate_base, preset: rotation}              # by -q0: the arm's first link to angle 0
   - {name: rotate_target, preset: rotation_target}     # by the target's azimuth: target on the x axis
-  - {name: rot90, preset: rotation, params: {angle_deg: 90}}
-  - {name: rot180, preset: rotation, params: {angle_deg: 180}}
-  - {name: rot270, preset: rotation, params: {angle_deg: 270}}
+  - {name: rot90, library: planar_rotation, params: {pairs: [0, 2, 4, 5, 8, 9], angle_deg: 90}}
+  - {name: rot180, library: planar_rotation, params: {pairs: [0, 2, 4, 5, 8, 9], angle_deg: 180}}
+  - {name: rot270, library: planar_rotation, params: {pairs: [0, 2, 4, 5, 8, 9], angle_deg: 270}}
 policies:
   base: {candidates: []}
   reflection: {candidates: [reflect]}

@@ -1,14 +1,15 @@
-# runtime: the engine. symx_common has no LibTorch in it (config, files).
-add_library(symx_common STATIC src/yaml_reader.cc src/atomic_file.cc src/stop_signals.cc src/text_util.cc src/paths.cc
-  src/sha256.cc src/csv.cc src/output_lock.cc src/statistics.cc src/worker_pool.cc src/progress_line.cc
-  src/share_script.cc)
-target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_common PUBLIC yaml-cpp)
-target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
-set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# runtime: the engine (config, plugin host, models, policy, evaluation,
+# results, verify, the subcommands). The shared helpers are in common/.
+
+# bootstrap intervals, paired tests, performance profiles (docs/statistics.md)
+add_library(symx_statistics STATIC src/statistics.cc)
+target_include_directories(symx_statistics PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_compile_options(symx_statistics PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_statistics PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # The task section of run and training configs (task registry + YAML reader)
 add_library(symx_task_config STATIC src/task_config.cc)
+target_include_directories(symx_task_config PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_task_config PUBLIC symx_common symx_envs)
 target_compile_options(symx_task_config PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_task_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
@@ -76,7 +77,7 @@ add_library(symx_runtime STATIC
   src/discover_command.cc
   src/import_command.cc)
 target_include_directories(symx_runtime PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_runtime PUBLIC symx_common symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)
+target_link_libraries(symx_runtime PUBLIC symx_common symx_statistics symx_task_config symx_plugins_host symx_model symx_envs Threads::Threads)
 target_compile_options(symx_runtime PRIVATE ${SYMX_WARNINGS})
 
 # symx's version and git commit for summary.json's provenance: a generated

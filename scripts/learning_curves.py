@@ -107,7 +107,7 @@ def draw(folder, quiet):
 
     grid = np.array(sorted({p[0] for c in curves for p in c}), dtype=float)
     fig, axes = plt.subplots(1, 2, figsize=(10.0, 3.6))
-    for ax, column, label in ((axes[0], 1, "success within 50 mm, last 100 episodes (%)"),
+    for ax, column, label in ((axes[0], 1, "success (the task's definition), last 100 episodes (%)"),
                               (axes[1], 2, "mean return, last 100 episodes")):
         low, median, high = bands(curves, grid, column)
         ax.fill_between(grid, low, high, color="tab:blue", alpha=0.25, linewidth=0, label="25 % - 75 %")

@@ -79,7 +79,7 @@ foreach(unit plugin_loader reflection rotation permutation policy model run_conf
   add_dependencies(${unit}_test symx_test_plugins)
 endforeach()
 # the statistics (rliable's estimates, paired tests): plain C++, no runtime
-symx_add_test(statistics_test SOURCES statistics_test.cc LIBS symx_common)
+symx_add_test(statistics_test SOURCES statistics_test.cc LIBS symx_statistics)
 symx_add_test(progress_line_test SOURCES progress_line_test.cc LIBS symx_common)
 # the plugin file checks and the ELF parser, without the runtime
 symx_add_test(elf_check_test SOURCES elf_check_test.cc LIBS symx_plugin_checks)

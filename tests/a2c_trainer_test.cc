@@ -23,7 +23,7 @@
 #include "symx/models/a2c.h"
 #include "symx/models/sidecar_json.h"
 #include "symx/models/train_command.h"
-#include "symx/runtime/atomic_file.h"
+#include "symx/common/atomic_file.h"
 #include "symx/runtime/model.h"
 
 namespace fs = std::filesystem;
@@ -456,7 +456,7 @@ TEST(ShippedModels, HoldNoAbsolutePaths) {
       ++sidecars;
     }
   }
-  EXPECT_EQ(sidecars, 200);
+  EXPECT_EQ(sidecars, 300);  // exp1, random, reacher
 }
 
 // In a death test's child: room in the address space for one 512 MB thread stack, not two.

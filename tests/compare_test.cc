@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "symx/runtime/csv.h"
+#include "symx/common/csv.h"
 #include "run_shell.h"
 #include "temp_dir.h"
 #include "test_models.h"

@@ -15,7 +15,7 @@
 #include "symx/envs/task_registry.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_search.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 #include "temp_dir.h"
 
 namespace symx {

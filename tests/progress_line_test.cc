@@ -8,8 +8,8 @@
 #include <string>
 #include <thread>
 
-#include "symx/runtime/progress_line.h"
-#include "symx/runtime/worker_pool.h"
+#include "symx/common/progress_line.h"
+#include "symx/common/worker_pool.h"
 
 namespace symx {
 namespace {

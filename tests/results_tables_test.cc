@@ -16,9 +16,9 @@
 #include <thread>
 #include <vector>
 
-#include "symx/runtime/csv.h"
-#include "symx/runtime/sha256.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/csv.h"
+#include "symx/common/sha256.h"
+#include "symx/common/yaml_reader.h"
 #include "run_shell.h"
 #include "temp_dir.h"
 

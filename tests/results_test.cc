@@ -13,11 +13,11 @@
 #include <filesystem>
 #include <regex>
 
-#include "symx/runtime/atomic_file.h"
-#include "symx/runtime/csv.h"
+#include "symx/common/atomic_file.h"
+#include "symx/common/csv.h"
 #include "symx/runtime/provenance.h"
-#include "symx/runtime/sha256.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/sha256.h"
+#include "symx/common/yaml_reader.h"
 #include "run_shell.h"
 #include "temp_dir.h"
 

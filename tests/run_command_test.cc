@@ -14,9 +14,9 @@
 #include <sstream>
 #include <thread>
 
-#include "symx/runtime/atomic_file.h"
-#include "symx/runtime/csv.h"
-#include "symx/runtime/output_lock.h"
+#include "symx/common/atomic_file.h"
+#include "symx/common/csv.h"
+#include "symx/common/output_lock.h"
 #include "temp_dir.h"
 #include "test_models.h"
 #include "run_shell.h"

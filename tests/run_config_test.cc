@@ -11,7 +11,7 @@
 #include <filesystem>
 #include <fstream>
 
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 #include "temp_dir.h"
 
 namespace symx {

@@ -1,7 +1,7 @@
 // The worker pool of `symx run`: always joined, and a thread that cannot be
 // created is an error naming how many could be (it used to end the process
 // with "terminate called without an active exception").
-#include "symx/runtime/worker_pool.h"
+#include "symx/common/worker_pool.h"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "a2c_impl.h"
-#include "symx/runtime/atomic_file.h"
+#include "symx/common/atomic_file.h"
 
 namespace symx {
 namespace {

@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 
 #include "symx/models/a2c.h"
-#include "symx/runtime/config_schema.h"
+#include "symx/common/config_schema.h"
 
 namespace symx {
 

@@ -21,12 +21,12 @@
 #include <vector>
 
 #include "symx/models/a2c.h"
-#include "symx/runtime/atomic_file.h"
-#include "symx/runtime/progress_line.h"
-#include "symx/runtime/share_script.h"
-#include "symx/runtime/stop_signals.h"
-#include "symx/runtime/text_util.h"
-#include "symx/runtime/worker_pool.h"
+#include "symx/common/atomic_file.h"
+#include "symx/common/progress_line.h"
+#include "symx/common/share_script.h"
+#include "symx/common/stop_signals.h"
+#include "symx/common/text_util.h"
+#include "symx/common/worker_pool.h"
 #include "hyperparameters.h"
 #include "train_config.h"
 #include "train_log.h"

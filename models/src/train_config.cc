@@ -6,9 +6,9 @@
 #include <filesystem>
 #include <limits>
 
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 #include "symx/runtime/task_config.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 #include "hyperparameters.h"
 
 namespace fs = std::filesystem;

@@ -9,8 +9,8 @@
 #include "symx/models/sidecar_json.h"
 #include "symx/models/trainer_version.h"
 #include "hyperparameters.h"
-#include "symx/runtime/atomic_file.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/atomic_file.h"
+#include "symx/common/text_util.h"
 
 namespace fs = std::filesystem;
 

@@ -16,7 +16,7 @@
 #include <sstream>
 
 #include "symx/render/offscreen.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 extern char** environ;
 

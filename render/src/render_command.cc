@@ -16,7 +16,7 @@
 #include "symx/render/film_strip.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/symmetry_set.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace fs = std::filesystem;

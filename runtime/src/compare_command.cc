@@ -11,7 +11,7 @@
 #include "results_folder.h"
 #include "results_statistics.h"
 #include "symx/runtime/commands.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace {

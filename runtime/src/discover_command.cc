@@ -15,9 +15,9 @@
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_search.h"
 #include "symx/runtime/symmetry_set.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 #include "symx/runtime/verify_setup.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 
 namespace symx {
 namespace {

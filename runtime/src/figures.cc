@@ -1,6 +1,6 @@
 #include "symx/runtime/figures.h"
 
-#include "symx/runtime/share_script.h"
+#include "symx/common/share_script.h"
 
 namespace symx {
 

@@ -14,8 +14,8 @@
 #include <vector>
 
 #include "symx/runtime/commands.h"
-#include "symx/runtime/paths.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/paths.h"
+#include "symx/common/text_util.h"
 
 extern char** environ;
 

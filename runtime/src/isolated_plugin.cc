@@ -19,7 +19,7 @@
 #include <thread>
 
 #include "isolation_protocol.h"
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 
 extern char** environ;
 

@@ -1,7 +1,7 @@
 #include "symx/runtime/model.h"
 
 #include "symx/runtime/model_file.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 #include <ATen/Parallel.h>
 #include <dlfcn.h>

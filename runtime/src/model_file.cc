@@ -11,7 +11,7 @@
 
 #include <zlib.h>
 
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace {

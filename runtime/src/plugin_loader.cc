@@ -14,11 +14,11 @@
 
 #include "symx/runtime/elf_check.h"
 #include "symx/runtime/isolated_plugin.h"
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 #include "symx/runtime/plugin_checks.h"
 #include "symx/runtime/plugin_probe.h"
 #include "symx/runtime/secure_file.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace fs = std::filesystem;

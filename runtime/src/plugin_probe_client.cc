@@ -16,7 +16,7 @@
 #include <thread>
 #include <vector>
 
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 #include "symx/runtime/plugin_checks.h"
 
 extern char** environ;

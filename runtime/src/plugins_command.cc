@@ -8,7 +8,7 @@
 #include "symx/runtime/plugin_loader.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace fs = std::filesystem;

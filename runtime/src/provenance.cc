@@ -4,8 +4,8 @@
 #include <ctime>
 #include <thread>
 
-#include "symx/runtime/sha256.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/sha256.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace {

@@ -9,8 +9,8 @@
 #include <set>
 #include <sstream>
 
-#include "symx/runtime/csv.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/csv.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace {

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <map>
 
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 
 namespace symx {
 namespace {

@@ -10,18 +10,18 @@
 #include <mutex>
 #include <thread>
 
-#include "symx/runtime/atomic_file.h"
+#include "symx/common/atomic_file.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/evaluator.h"
 #include "symx/runtime/figures.h"
 #include "symx/runtime/model.h"
-#include "symx/runtime/output_lock.h"
+#include "symx/common/output_lock.h"
 #include "symx/runtime/results.h"
 #include "symx/runtime/run_config.h"
-#include "symx/runtime/stop_signals.h"
+#include "symx/common/stop_signals.h"
 #include "symx/runtime/symmetry_set.h"
-#include "symx/runtime/text_util.h"
-#include "symx/runtime/worker_pool.h"
+#include "symx/common/text_util.h"
+#include "symx/common/worker_pool.h"
 #include "run_plan.h"
 
 namespace symx {

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <set>
 
-#include "symx/runtime/paths.h"
+#include "symx/common/paths.h"
 #include "symx/runtime/task_config.h"
 
 namespace symx {

@@ -5,7 +5,7 @@
 #include <set>
 
 #include "symx/runtime/results.h"
-#include "symx/runtime/sha256.h"
+#include "symx/common/sha256.h"
 
 namespace symx {
 namespace fs = std::filesystem;

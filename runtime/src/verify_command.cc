@@ -5,7 +5,7 @@
 #include "symx/runtime/commands.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
-#include "symx/runtime/text_util.h"
+#include "symx/common/text_util.h"
 #include "symx/runtime/verifier.h"
 #include "symx/runtime/verify_setup.h"
 

@@ -5,7 +5,7 @@
 #include <memory>
 
 #include "symx/runtime/model.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 
 namespace symx {
 namespace {

@@ -16,7 +16,7 @@
 #include "symx/envs/widowx_task.h"
 #include "symx/runtime/policy.h"
 #include "symx/runtime/statistics.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 
 namespace symx {
 

@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "symx/envs/task.h"
-#include "symx/runtime/yaml_reader.h"
+#include "symx/common/yaml_reader.h"
 
 namespace symx {
 

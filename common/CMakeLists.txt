@@ -1,0 +1,20 @@
+# common: the helpers every part shares, with no LibTorch, MuJoCo or Boost in
+# them: the strict YAML reader and config schemas, atomic files, paths, text,
+# CSV, SHA-256, the output lock, signals, the worker pool and its progress line
+# (docs/common.md). runtime/, models/ and render/ link it; it links nothing of ours.
+add_library(symx_common STATIC
+  src/yaml_reader.cc
+  src/atomic_file.cc
+  src/stop_signals.cc
+  src/text_util.cc
+  src/paths.cc
+  src/sha256.cc
+  src/csv.cc
+  src/output_lock.cc
+  src/worker_pool.cc
+  src/progress_line.cc
+  src/share_script.cc)
+target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_common PUBLIC yaml-cpp Threads::Threads)
+target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,117 @@
+// One description of a config struct drives its YAML reader, its writers and
+// its documentation (Drake's Serialize(Archive*) / Visit idiom). A schema is a
+// function template over an archive:
+//
+//   template <typename Archive>
+//   void VisitFoo(Archive& a, Foo& f) {
+//     a.Constant("algorithm", "\"A2C\"", "not configurable");   // written, never read
+//     a.Field("n_envs", f.n_envs, Within(1, 4096, "an env count from 1 to 4096"), "envs per model");
+//     a.Field("normalize", f.normalize, AnyValue(), "running mean/std of the observations");
+//   }
+//
+// and each archive below walks it: SchemaKeys (the accepted keys, for YamlMap),
+// SchemaReader (strict YAML: type, range, file:line and path in every error),
+// SchemaJsonWriter (a JSON object in schema order, values as fmt's "{}") and
+// SchemaTable (the Markdown table of docs: key, default, accepted values, meaning).
+#pragma once
+
+#include <fmt/format.h>
+
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "symx/common/yaml_reader.h"
+
+namespace symx {
+
+// the values a field accepts: [low, high], and the words for it ("a discount in [0, 1]")
+template <typename T>
+struct Within {
+  Within(T lo, T hi, const char* words) : low(lo), high(hi), expected(words) {}
+  T low, high;
+  const char* expected;
+  bool Accepts(const T& x) const { return x >= low && x <= high; }
+};
+// any value of the field's type (bool)
+struct AnyValue {
+  const char* expected = nullptr;
+  template <typename T>
+  bool Accepts(const T&) const {
+    return true;
+  }
+};
+
+// How a field appears in JSON when not as "key": value (e.g. a width written
+// as a layer list): the JSON key and the value's text.
+template <typename T>
+struct JsonAs {
+  std::string key;
+  std::function<std::string(const T&)> text;
+};
+
+class SchemaKeys {
+ public:
+  template <typename T, typename Check>
+  void Field(const std::string& key, T&, const Check&, const char*, const JsonAs<T>* = nullptr) {
+    keys.push_back(key);
+  }
+  void Constant(const std::string&, const std::string&, const char*) {}
+  std::vector<std::string> keys;
+};
+
+// Fields absent from the map keep the value they had (their default).
+class SchemaReader {
+ public:
+  explicit SchemaReader(const YamlMap& map) : map_(map) {}
+  template <typename T, typename Check>
+  void Field(const std::string& key, T& value, const Check& check, const char*, const JsonAs<T>* = nullptr) {
+    const auto v = map_.Find(key);
+    if (!v) return;
+    const T x = v->As<T>();
+    if (!check.Accepts(x)) v->Fail(fmt::format("expected {}, got {}", check.expected, x));
+    value = x;
+  }
+  void Constant(const std::string&, const std::string&, const char*) {}
+
+ private:
+  const YamlMap& map_;
+};
+
+class SchemaJsonWriter {
+ public:
+  template <typename T, typename Check>
+  void Field(const std::string& key, T& value, const Check&, const char*, const JsonAs<T>* as = nullptr) {
+    Add(as ? as->key : key, as ? as->text(value) : fmt::format("{}", value));
+  }
+  void Constant(const std::string& key, const std::string& json, const char*) { Add(key, json); }
+  std::string Json() const { return "{" + body_ + "}"; }
+
+ private:
+  void Add(const std::string& key, const std::string& json) {
+    body_ += (body_.empty() ? "\"" : ", \"") + key + "\": " + json;
+  }
+  std::string body_;
+};
+
+// | `key` | default | accepted | meaning |, for the fields only (constants are not keys)
+class SchemaTable {
+ public:
+  explicit SchemaTable(std::string prefix = "") : prefix_(std::move(prefix)) {}
+  template <typename T, typename Check>
+  void Field(const std::string& key, T& value, const Check& check, const char* help,
+             const JsonAs<T>* = nullptr) {
+    rows_ += fmt::format("| `{}{}` | `{}` | {} | {} |\n", prefix_, key, value,
+                         check.expected ? check.expected : "true or false", help);
+  }
+  void Constant(const std::string&, const std::string&, const char*) {}
+  static std::string Header() { return "| key | default | accepted | meaning |\n|---|---|---|---|\n"; }
+  const std::string& rows() const { return rows_; }
+
+ private:
+  std::string prefix_;
+  std::string rows_;
+};
+
+}  // namespace symx
