@@ -287,7 +287,7 @@ int main(int argc, char** argv) {
   if (*tasks) return symx::TasksCommand();
   if (*train) {
     if (train_schema) return symx::PrintTrainSchema();
-    if (train_config.empty()) return UsageError("config: expected a training config (YAML)", "train");
+    if (train_config.empty()) return UsageError("config is required: a training config (YAML), or --schema", "train");
     symx::UseSingleThreadedTorch();
     return symx::RunTrainCommand(train_config, !train_no_progress);
   }

@@ -58,6 +58,7 @@ struct TrainRun {
   std::string first_error;
   size_t next_chunk = 0;
   std::vector<std::string> summary;  // a line per finished model
+  std::atomic<size_t> models_done{0};  // written, for the progress line
 };
 
 // The output folder exists and is writable (before hours of training, not
@@ -141,6 +142,7 @@ void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall) {
     r.ensemble_wall_time_s = wall;
     WriteFileAtomically(base.string() + ".json", SidecarJson(c, run.run_key, r));
     std::lock_guard<std::mutex> lock(run.mutex);
+    run.models_done.fetch_add(1);
     run.summary.push_back(fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt",
                                       r.seed, 100.0 * eval[i], 100.0 * r.train_success, base.string()));
   }
@@ -241,7 +243,9 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
 
   const auto t0 = std::chrono::steady_clock::now();
   ProgressLine line("train", "env steps", steps * static_cast<int64_t>(todo.size()), show_progress);
-  line.set_note([n = todo.size()] { return std::to_string(n) + " models"; });
+  line.set_note([&run, n = todo.size()] {
+    return "models " + std::to_string(run.models_done.load()) + "/" + std::to_string(n) + " written";
+  });
   const std::string thread_error = RunWorkers(run, threads, line);
   if (!thread_error.empty()) {
     std::cerr << "symx train: " << c.file << ": " << OneLine(thread_error) << "\n";
