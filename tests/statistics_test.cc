@@ -215,6 +215,92 @@ TEST(SignTest, MatchesTheBinomialByEnumeration) {
   EXPECT_DOUBLE_EQ(SignTest({0, 0}).p, 1.0);
 }
 
+// Every way of drawing x's m values out of the pooled m + n is equally likely
+// under H0: enumerate the C(m+n, m) subsets for U's exact distribution.
+std::vector<double> EveryU(const std::vector<double>& pooled, std::size_t m) {
+  std::vector<double> us;
+  const std::size_t n = pooled.size();
+  for (unsigned mask = 0; mask < (1u << n); ++mask) {
+    if (static_cast<std::size_t>(__builtin_popcount(mask)) != m) continue;
+    double u = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        if ((mask >> i & 1) && !(mask >> j & 1)) u += pooled[i] > pooled[j] ? 1 : pooled[i] == pooled[j] ? 0.5 : 0;
+      }
+    }
+    us.push_back(u);
+  }
+  return us;
+}
+
+TEST(MannWhitney, ScipyCheckValues) {
+  // scipy.stats.mannwhitneyu's documented example: U = 17, exact p = 1/9
+  const MannWhitneyResult r = MannWhitney({19, 22, 16, 29, 24}, {20, 11, 17, 12});
+  EXPECT_EQ(r.u, 17.0);
+  EXPECT_TRUE(r.exact);
+  EXPECT_NEAR(r.p, 1.0 / 9, 1e-12);
+  EXPECT_EQ(MannWhitney({20, 11, 17, 12}, {19, 22, 16, 29, 24}).u, 3.0);  // n_x n_y - U
+  EXPECT_NEAR(MannWhitney({20, 11, 17, 12}, {19, 22, 16, 29, 24}).p, 1.0 / 9, 1e-12);
+  EXPECT_TRUE(std::isnan(MannWhitney({}, {1, 2}).p));
+  EXPECT_EQ(MannWhitney({3, 3}, {3, 3, 3}).p, 1.0) << "every value tied";
+}
+
+TEST(MannWhitney, ExactAgreesWithEnumeration) {
+  // n = 4 against 5, no ties: p = 2 P(U >= max(U, 20 - U)) over the 126 subsets
+  const std::vector<double> x = {1.5, 4, 7, 9}, y = {2, 3, 5, 6, 8};
+  std::vector<double> pooled = x;
+  pooled.insert(pooled.end(), y.begin(), y.end());
+  const std::vector<double> every = EveryU(pooled, x.size());
+  ASSERT_EQ(every.size(), 126u);
+  const MannWhitneyResult r = MannWhitney(x, y);
+  EXPECT_EQ(r.u, 11.0);  // y values below: 0 for 1.5, 2 for 4, 4 for 7, 5 for 9
+  const double big = std::max(r.u, 20 - r.u);
+  const double upper = std::count_if(every.begin(), every.end(), [&](double u) { return u >= big; });
+  EXPECT_TRUE(r.exact);
+  EXPECT_NEAR(r.p, std::min(1.0, 2 * upper / 126), 1e-12);
+  // the most extreme arrangement: p = 2 / C(9, 4)
+  EXPECT_NEAR(MannWhitney({10, 11, 12, 13}, {1, 2, 3, 4, 5}).p, 2.0 / 126, 1e-12);
+  EXPECT_EQ(MannWhitney({10, 11, 12, 13}, {1, 2, 3, 4, 5}).u, 20.0);
+}
+
+TEST(MannWhitney, TieCorrectedNormalApproximationHasTheEnumeratedVariance) {
+  // ties (as success % of models have): the normal approximation, whose mean
+  // and variance must be those of U over every subset of the pooled values
+  const std::vector<double> x = {100, 100, 50, 50, 0, 100}, y = {0, 0, 50, 100, 0, 50, 0};
+  std::vector<double> pooled = x;
+  pooled.insert(pooled.end(), y.begin(), y.end());
+  const std::vector<double> every = EveryU(pooled, x.size());
+  double mean = 0, var = 0;
+  for (double u : every) mean += u / every.size();
+  for (double u : every) var += (u - mean) * (u - mean) / every.size();
+  const MannWhitneyResult r = MannWhitney(x, y);
+  EXPECT_FALSE(r.exact);
+  EXPECT_EQ(r.u, ProbabilityOfImprovement(x, y) * 42);
+  const double z = (std::max(r.u, 42 - r.u) - mean - 0.5) / std::sqrt(var);
+  EXPECT_NEAR(r.p, std::erfc(z / std::sqrt(2.0)), 1e-12);
+  // both samples over 8, no ties: asymptotic as well
+  EXPECT_FALSE(MannWhitney({1, 2, 3, 4, 5, 6, 7, 8, 9}, {10, 11, 12, 13, 14, 15, 16, 17, 18}).exact);
+}
+
+TEST(MeanDifference, IntervalFromIndependentResamples) {
+  const BootstrapOptions o{2000, 7, 0.95};
+  const std::vector<double> x = {10, 20, 30, 40}, y = {0, 5, 10};
+  const MeanDifference d = MeanDifferenceWithInterval(x, y, o, 1);
+  EXPECT_DOUBLE_EQ(d.mean, 25 - 5);
+  EXPECT_LT(d.ci.lo, d.mean);
+  EXPECT_GT(d.ci.hi, d.mean);
+  // the resampled difference lies within [min x - max y, max x - min y]
+  EXPECT_GE(d.ci.lo, 10 - 10);
+  EXPECT_LE(d.ci.hi, 40 - 0);
+  const MeanDifference again = MeanDifferenceWithInterval(x, y, o, 1);
+  EXPECT_EQ(again.ci.lo, d.ci.lo);
+  EXPECT_EQ(again.ci.hi, d.ci.hi);
+  const MeanDifference constant = MeanDifferenceWithInterval({3, 3, 3}, {1, 1}, o, 2);
+  EXPECT_EQ(constant.ci.lo, 2.0);
+  EXPECT_EQ(constant.ci.hi, 2.0);
+  EXPECT_TRUE(std::isnan(MeanDifferenceWithInterval({}, {1}, o, 1).ci.lo));
+}
+
 TEST(Holm, CheckValuesAndNaNLeftOut) {
   const std::vector<double> a = Holm({0.01, 0.04, 0.03, 0.005});
   const std::vector<double> want_a = {0.03, 0.06, 0.06, 0.02};

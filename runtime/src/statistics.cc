@@ -207,6 +207,76 @@ Improvement ProbabilityOfImprovementWithInterval(const std::vector<double>& x, c
   return r;
 }
 
+MeanDifference MeanDifferenceWithInterval(const std::vector<double>& x, const std::vector<double>& y,
+                                          const BootstrapOptions& options, uint64_t stream) {
+  MeanDifference r;
+  r.mean = Mean(x) - Mean(y);
+  if (x.empty() || y.empty() || options.resamples < 1) {
+    r.ci = {kNaN, kNaN};
+    return r;
+  }
+  Draw draw(stream);
+  std::vector<double> values, xs, ys, x_sorted = x, y_sorted = y;
+  std::sort(x_sorted.begin(), x_sorted.end());
+  std::sort(y_sorted.begin(), y_sorted.end());
+  for (int b = 0; b < options.resamples; ++b) {
+    draw.SortedResample(x_sorted, &xs);
+    draw.SortedResample(y_sorted, &ys);
+    values.push_back(Mean(xs) - Mean(ys));
+  }
+  r.ci = PercentileInterval(std::move(values), options.confidence);
+  return r;
+}
+
+MannWhitneyResult MannWhitney(const std::vector<double>& x, const std::vector<double>& y) {
+  MannWhitneyResult r;
+  if (x.empty() || y.empty()) {
+    r.p = kNaN;
+    return r;
+  }
+  std::vector<double> xs = x, ys = y;
+  std::sort(xs.begin(), xs.end());
+  std::sort(ys.begin(), ys.end());
+  const double nx = static_cast<double>(x.size()), ny = static_cast<double>(y.size());
+  r.u = SortedImprovement(xs, ys) * nx * ny;
+  // exact U is a sum of halves: round away the float noise of the division above
+  r.u = std::round(2 * r.u) / 2;
+  std::vector<double> all = x;
+  all.insert(all.end(), y.begin(), y.end());
+  std::vector<int> ties;
+  std::vector<bool> unused;
+  MidRanks(all, &ties, &unused);
+  const bool has_ties = std::any_of(ties.begin(), ties.end(), [](int t) { return t > 1; });
+  const double u_big = std::max(r.u, nx * ny - r.u);  // scipy tests the larger U
+  if (!has_ties && std::min(x.size(), y.size()) <= 8) {
+    // counts of U over all C(m+n, m) arrangements: the coefficients of the
+    // Gaussian binomial prod_{i=1..m} (1 - q^(n+i)) / (1 - q^i)
+    const std::size_t m = std::min(x.size(), y.size()), n = std::max(x.size(), y.size());
+    std::vector<double> c(m * n + 1, 0.0);
+    c[0] = 1;
+    for (std::size_t i = 1; i <= m; ++i) {
+      for (std::size_t k = c.size() - 1; k >= n + i; --k) c[k] -= c[k - n - i];
+      for (std::size_t k = i; k < c.size(); ++k) c[k] += c[k - i];
+    }
+    double total = 0, upper = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) {
+      total += c[k];
+      if (static_cast<double>(k) >= u_big) upper += c[k];
+    }
+    r.exact = true;
+    r.p = std::min(1.0, 2 * upper / total);
+    return r;
+  }
+  const double n = nx + ny;
+  double tie_term = 0;
+  for (int t : ties) tie_term += static_cast<double>(t) * t * t - t;
+  const double var = nx * ny / 12 * ((n + 1) - tie_term / (n * (n - 1)));
+  if (!(var > 0)) return r;  // every value tied: p = 1
+  const double z = (u_big - nx * ny / 2 - 0.5) / std::sqrt(var);
+  r.p = std::min(1.0, std::erfc(z / std::sqrt(2.0)));
+  return r;
+}
+
 Profile PerformanceProfile(const std::vector<double>& x, const std::vector<double>& thresholds,
                            const BootstrapOptions& options, uint64_t stream) {
   Profile p;

@@ -51,6 +51,25 @@ struct Improvement {
 Improvement ProbabilityOfImprovementWithInterval(const std::vector<double>& x, const std::vector<double>& y,
                                                  const BootstrapOptions& options, uint64_t stream);
 
+// Independent samples: mean(x) - mean(y) with the percentile interval from
+// resampling x and y independently (each n of n).
+struct MeanDifference {
+  double mean = 0;
+  Interval ci;
+};
+MeanDifference MeanDifferenceWithInterval(const std::vector<double>& x, const std::vector<double>& y,
+                                          const BootstrapOptions& options, uint64_t stream);
+
+// Mann-Whitney U test of x against y, two-sided, as scipy.stats.mannwhitneyu
+// (method "auto", use_continuity=True): exact when there are no ties and
+// min(n_x, n_y) <= 8, else the normal approximation with the tie correction.
+struct MannWhitneyResult {
+  double u = 0;       // U of x: pairs with x > y, ties counting one half
+  double p = 1;       // NaN when a sample is empty
+  bool exact = false;
+};
+MannWhitneyResult MannWhitney(const std::vector<double>& x, const std::vector<double>& y);
+
 // Score distribution F(t) = share of x > t (strict) at each threshold, with
 // pointwise percentile bands from resampling x.
 struct Profile {
