@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 #include <string>
 
@@ -171,6 +172,105 @@ TEST_F(CompareTest, TwoModelSetsOfOneTaskArePaired) {
   EXPECT_EQ(row["paired_models"].as<int>(), 3);
 }
 
+// per model file: success % and mean return over its episodes in episodes.csv, for `policy`
+std::map<std::string, std::pair<double, double>> Scores(const std::string& folder, const std::string& policy) {
+  const auto rows = ParseCsv(Read(folder + "/episodes.csv"));
+  EXPECT_TRUE(rows && !rows->empty());
+  const std::vector<std::string>& header = rows->front();
+  const auto col = [&](const char* name) { return std::find(header.begin(), header.end(), name) - header.begin(); };
+  std::map<std::string, std::pair<double, double>> sums;
+  std::map<std::string, int> n;
+  for (std::size_t i = 1; i < rows->size(); ++i) {
+    const auto& r = (*rows)[i];
+    if (r[col("policy")] != policy) continue;
+    auto& s = sums[r[col("model")]];
+    s.first += 100 * std::stod(r[col("success")]);
+    s.second += std::stod(r[col("return")]);
+    ++n[r[col("model")]];
+  }
+  for (auto& [model, s] : sums) s = {s.first / n[model], s.second / n[model]};
+  return sums;
+}
+
+TEST_F(CompareTest, NoCommonModelFileOnTheSameEpisodesIsComparedUnpaired) {
+  // 4 random models under other names against the 3 trained ones, same env and seed
+  fs::create_directories(dir_ + "/others");
+  for (int m = 0; m < 4; ++m) testing::SaveRandomMlpModel(dir_ + "/others/r" + std::to_string(m) + ".pt", 30 + m);
+  const std::string a = Run("a", "others"), b = Run("b", "trained");
+  const YAML::Node json = CompareJson(a, b);
+  EXPECT_EQ(json["pairing"].as<std::string>(), "unpaired");
+  EXPECT_THAT(json["unpaired_because"].as<std::string>(),
+              HasSubstr("no common model files (" + a + "/episodes.csv has r0.pt, r1.pt, r2.pt, r3.pt; " + b +
+                        "/episodes.csv has a2c_seed000.pt"));
+  EXPECT_THAT(json["statistics"]["difference"].as<std::string>(), HasSubstr("unpaired (by model, not by episode)"));
+  ASSERT_EQ(json["comparisons"].size(), 2u);
+  std::vector<double> holm_inputs;
+  for (const char* policy : {"base", "reflection"}) {
+    const YAML::Node row = Row(json, policy);
+    EXPECT_EQ(row["models_a"].as<int>(), 4);
+    EXPECT_EQ(row["models_b"].as<int>(), 3);
+    EXPECT_EQ(row["paired_models"].as<int>(), 0);
+    EXPECT_EQ(row["episodes_per_model"].as<int>(), 6);
+    // the two samples of per-model scores, read back from episodes.csv here
+    const auto sa = Scores(a, policy), sb = Scores(b, policy);
+    ASSERT_EQ(sa.size(), 4u);
+    ASSERT_EQ(sb.size(), 3u);
+    for (const auto& [metric, second] : {std::pair<const char*, bool>{"success_percent", false}, {"return", true}}) {
+      std::vector<double> xa, xb;
+      for (const auto& [model, s] : sa) xa.push_back(second ? s.second : s.first);
+      for (const auto& [model, s] : sb) xb.push_back(second ? s.second : s.first);
+      double mean_a = 0, mean_b = 0, u = 0;
+      for (double v : xa) mean_a += v / xa.size();
+      for (double v : xb) mean_b += v / xb.size();
+      for (double vb : xb) {
+        for (double va : xa) u += vb > va ? 1 : vb == va ? 0.5 : 0;
+      }
+      const YAML::Node m = row[metric];
+      EXPECT_NEAR(m["a_mean"].as<double>(), mean_a, 1e-6) << policy << " " << metric;
+      EXPECT_NEAR(m["b_mean"].as<double>(), mean_b, 1e-6) << policy << " " << metric;
+      EXPECT_NEAR(m["difference"]["mean"].as<double>(), mean_b - mean_a, 1e-6) << policy << " " << metric;
+      EXPECT_LE(m["difference"]["mean_ci"][0].as<double>(), mean_b - mean_a + 1e-6);
+      EXPECT_GE(m["difference"]["mean_ci"][1].as<double>(), mean_b - mean_a - 1e-6);
+      EXPECT_EQ(m["mann_whitney"]["u"].as<double>(), u) << policy << " " << metric;
+      EXPECT_NEAR(m["probability_of_improvement"].as<double>(), u / 12, 1e-9);
+      EXPECT_LE(m["probability_of_improvement_ci"][0].as<double>(), u / 12 + 1e-9);
+      EXPECT_GE(m["probability_of_improvement_ci"][1].as<double>(), u / 12 - 1e-9);
+      EXPECT_GE(m["mann_whitney"]["p_holm"].as<double>(), m["mann_whitney"]["p"].as<double>());
+      if (second) {
+        // returns have no ties: exact p over the C(7, 3) = 35 ways to pick B's 3 of the 7 scores
+        std::vector<double> pooled = xb;
+        pooled.insert(pooled.end(), xa.begin(), xa.end());
+        int at_least = 0;
+        const double big = std::max(u, 12 - u);
+        for (unsigned mask = 0; mask < 128; ++mask) {
+          if (__builtin_popcount(mask) != 3) continue;
+          double v = 0;
+          for (int i = 0; i < 7; ++i) {
+            for (int j = 0; j < 7; ++j) v += (mask >> i & 1) && !(mask >> j & 1) && pooled[i] > pooled[j];
+          }
+          at_least += v >= big;
+        }
+        EXPECT_EQ(m["mann_whitney"]["method"].as<std::string>(), "exact");
+        EXPECT_NEAR(m["mann_whitney"]["p"].as<double>(), std::min(1.0, 2.0 * at_least / 35), 1e-9) << policy;
+      }
+    }
+  }
+  // trained beats random: every trained model's success above every random one's
+  const YAML::Node base = Row(json, "base")["success_percent"];
+  EXPECT_EQ(base["probability_of_improvement"].as<double>(), 1.0);
+  EXPECT_GT(base["difference"]["mean_ci"][0].as<double>(), 0);
+  // the table says it is unpaired and why
+  const testing::ShellResult table = Symx("compare " + a + " " + b);
+  ASSERT_EQ(table.status, 0) << table.output;
+  EXPECT_THAT(table.output, AllOf(HasSubstr("UNPAIRED (by model, not by episode): no common model files ("),
+                                  HasSubstr("resampling A's and B's models independently"),
+                                  HasSubstr("Mann-Whitney p (Holm)"), HasSubstr("A models B models")));
+  // the seed recorded in A's summary.json gives the same intervals again
+  EXPECT_EQ(YAML::Dump(CompareJson(a, b)["comparisons"]), YAML::Dump(json["comparisons"]));
+  // a paired comparison says it is paired
+  EXPECT_EQ(CompareJson(b, b)["pairing"].as<std::string>(), "by model file and episode");
+}
+
 TEST_F(CompareTest, IncomparableFoldersGiveOneLine) {
   const std::string a = Run("a", "trained");
   struct Case {
@@ -178,9 +278,10 @@ TEST_F(CompareTest, IncomparableFoldersGiveOneLine) {
   };
   const std::string other_start = Run("start", "trained", "start: random_base");
   const std::string other_seed = Run("seed", "trained", "start: fixed", 6, 2);
+  // other model files on another seed: neither paired nor unpaired
   fs::create_directories(dir_ + "/renamed");
   testing::SaveRandomMlpModel(dir_ + "/renamed/other.pt", 1);
-  const std::string other_models = Run("models", "renamed");
+  const std::string other_models = Run("models", "renamed", "start: fixed", 6, 2);
   for (const Case& c : {
            Case{other_start, "symx compare: not comparable: env.start is 'fixed' in " + a +
                                  "/config.resolved.yaml but 'random_base' in " + other_start +
@@ -188,9 +289,11 @@ TEST_F(CompareTest, IncomparableFoldersGiveOneLine) {
            Case{other_seed, "symx compare: not comparable: different episodes: exp1/a2c_seed000.pt/base has no "
                             "(seed, episode) in both " + a + "/episodes.csv and " + other_seed +
                                 "/episodes.csv (env.seed '1' and '2')\n"},
-           Case{other_models, "symx compare: not comparable: no common models (" + a +
+           Case{other_models, "symx compare: not comparable: no common model files (" + a +
                                   "/episodes.csv has a2c_seed000.pt, a2c_seed001.pt, a2c_seed002.pt; " +
-                                  other_models + "/episodes.csv has other.pt)\n"},
+                                  other_models + "/episodes.csv has other.pt) and different episodes (env.seed '1' "
+                                  "and '2', env.episodes '6' and '6'): an unpaired comparison needs the same seed "
+                                  "and episodes\n"},
        }) {
     const testing::ShellResult r = Symx("compare " + a + " " + c.folder);
     EXPECT_EQ(r.status, 1) << r.output;

@@ -1,6 +1,8 @@
 // `symx compare A B`: two results folders of `symx run`, paired by model file
 // and by episode (seed, episode); per policy, B - A with the statistics of a
-// run's comparisons against its baseline (docs/statistics.md).
+// run's comparisons against its baseline (docs/statistics.md). Folders with no
+// model file in common but the same env and episodes are compared unpaired:
+// the per-model scores of each as two independent samples.
 #include <algorithm>
 #include <cstdio>
 #include <set>
@@ -21,7 +23,8 @@ namespace {
 const std::set<std::string> kEpisodeKeys = {"episodes", "seed", "batch"};
 
 struct Row {
-  Comparison c;
+  Comparison c;                            // paired
+  UnpairedMetricComparison us, ur;         // unpaired: success % and return
   std::string set_a, set_b;
   int models_a = 0, models_b = 0, episodes = 0;
   double success_a = 0, success_b = 0, return_a = 0, return_b = 0;  // means over the paired models
@@ -92,8 +95,9 @@ Pairing Pair(const ResultsFolder& a, const ResultsFolder& b, const std::vector<s
 }
 
 // A row per (model set pair, policy) with common models; the episodes of a
-// model are those both folders ran (same seed and index).
-std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pairing& p) {
+// model are those both folders ran (same seed and index). None when no model
+// file is in both: `no_common` then says which each has.
+std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pairing& p, std::string* no_common) {
   std::vector<Row> rows;
   std::vector<std::string> names_a, names_b;
   for (const auto& [set_a, set_b] : p.sets) {
@@ -156,13 +160,104 @@ std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pair
     std::sort(names_b.begin(), names_b.end());
     names_a.erase(std::unique(names_a.begin(), names_a.end()), names_a.end());
     names_b.erase(std::unique(names_b.begin(), names_b.end()), names_b.end());
-    throw ResultsError("not comparable: no common models (" + a.episodes_file + " has " + Names(names_a) + "; " +
-                       b.episodes_file + " has " + Names(names_b) + ")");
+    *no_common = "no common model files (" + a.episodes_file + " has " + Names(names_a) + "; " + b.episodes_file +
+                 " has " + Names(names_b) + ")";
+    return rows;
   }
   std::vector<Comparison> family;
   for (const Row& r : rows) family.push_back(r.c);
   AdjustHolm(&family);
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i].c = family[i];
+  return rows;
+}
+
+std::string EnvValue(const ResultsFolder& r, const std::string& key) {
+  return Shown(r.env.count(key) ? r.env.at(key) : "");
+}
+
+// success % and mean return of one model over all its episodes
+void Scores(const JobEpisodes& episodes, std::vector<double>* success, std::vector<double>* ret) {
+  double s = 0, sum = 0;
+  for (const auto& [key, outcome] : episodes) {
+    s += outcome.success;
+    sum += outcome.episode_return;
+  }
+  success->push_back(100.0 * s / episodes.size());
+  ret->push_back(sum / episodes.size());
+}
+
+// No model file in both folders: per (model set pair, policy), A's and B's
+// per-model scores as independent samples, if every model of both ran the
+// same episodes (the same env.seed and episodes).
+std::vector<Row> UnpairedRows(const ResultsFolder& a, const ResultsFolder& b, const Pairing& p,
+                              const std::string& no_common) {
+  const JobEpisodes* reference = nullptr;
+  const auto same_episodes = [&](const JobEpisodes& e) {
+    if (!reference) reference = &e;
+    if (e.size() != reference->size()) return false;
+    for (const auto& [key, outcome] : e) {
+      if (!reference->count(key)) return false;
+    }
+    return true;
+  };
+  std::vector<Row> rows;
+  for (const auto& [set_a, set_b] : p.sets) {
+    for (const std::string& policy : p.policies) {
+      const auto ja = a.jobs.at(set_a).find(policy);
+      const auto jb = b.jobs.at(set_b).find(policy);
+      if (ja == a.jobs.at(set_a).end() || jb == b.jobs.at(set_b).end()) continue;
+      Row row;
+      row.set_a = set_a;
+      row.set_b = set_b;
+      row.models_a = static_cast<int>(ja->second.size());
+      row.models_b = static_cast<int>(jb->second.size());
+      std::vector<double> sa, sb, ra, rb;
+      for (const auto* job : {&ja->second, &jb->second}) {
+        for (const auto& [model, episodes] : *job) {
+          if (!same_episodes(episodes)) {
+            throw ResultsError("not comparable: " + no_common + " and different episodes (env.seed " +
+                               EnvValue(a, "seed") + " and " + EnvValue(b, "seed") + ", env.episodes " +
+                               EnvValue(a, "episodes") + " and " + EnvValue(b, "episodes") +
+                               "): an unpaired comparison needs the same seed and episodes");
+          }
+          if (job == &ja->second) {
+            Scores(episodes, &sa, &ra);
+          } else {
+            Scores(episodes, &sb, &rb);
+          }
+        }
+      }
+      row.episodes = static_cast<int>(reference->size());
+      row.c.model_set = set_a == set_b ? set_a : set_a + "|" + set_b;
+      row.c.policy = policy;
+      row.c.baseline = "A";
+      const stats::BootstrapOptions& options = a.statistics;
+      const std::string stream = "compare-unpaired/" + row.c.model_set + "/" + policy;
+      CompareUnpairedMetric(sb, sa, options, stream + "/success", &row.us);
+      CompareUnpairedMetric(rb, ra, options, stream + "/return", &row.ur);
+      row.success_a = Mean(sa);
+      row.success_b = Mean(sb);
+      row.return_a = Mean(ra);
+      row.return_b = Mean(rb);
+      rows.push_back(std::move(row));
+    }
+  }
+  if (rows.empty()) throw ResultsError("not comparable: " + no_common);
+  // Holm over the policies of a model set, per metric
+  for (const auto& [set_a, set_b] : p.sets) {
+    for (UnpairedMetricComparison Row::*metric : {&Row::us, &Row::ur}) {
+      std::vector<Row*> family;
+      std::vector<double> ps;
+      for (Row& r : rows) {
+        if (r.set_a == set_a && r.set_b == set_b) {
+          family.push_back(&r);
+          ps.push_back((r.*metric).mann_whitney.p);
+        }
+      }
+      const std::vector<double> adjusted = stats::Holm(ps);
+      for (std::size_t i = 0; i < family.size(); ++i) (family[i]->*metric).mann_whitney_p_holm = adjusted[i];
+    }
+  }
   return rows;
 }
 
@@ -174,9 +269,14 @@ std::string EnvText(const ResultsFolder& a) {
   return out;
 }
 
-std::string Json(const ResultsFolder& a, const ResultsFolder& b, const std::vector<Row>& rows) {
+// `unpaired` is why the comparison is unpaired, "" when it is paired
+std::string Json(const ResultsFolder& a, const ResultsFolder& b, const std::vector<Row>& rows,
+                 const std::string& unpaired) {
   const stats::BootstrapOptions& o = a.statistics;
-  std::string out = "{\"a\": " + JsonString(a.dir) + ", \"b\": " + JsonString(b.dir) + ", \"env\": {";
+  std::string out = "{\"a\": " + JsonString(a.dir) + ", \"b\": " + JsonString(b.dir) + ", \"pairing\": " +
+                    (unpaired.empty() ? JsonString("by model file and episode")
+                                      : JsonString("unpaired") + ", \"unpaired_because\": " + JsonString(unpaired)) +
+                    ", \"env\": {";
   bool first = true;
   for (const auto& [k, v] : a.env) {
     if (kEpisodeKeys.count(k)) continue;
@@ -186,22 +286,29 @@ std::string Json(const ResultsFolder& a, const ResultsFolder& b, const std::vect
   out += "}, \"statistics\": {\"resamples\": " + std::to_string(o.resamples) + ", \"seed\": " +
          std::to_string(o.seed) + ", \"confidence\": " + JsonNumber(o.confidence) +
          ", \"from\": " + JsonString(a.summary_file) +
-         ", \"difference\": \"B - A per model, paired by model file, over the episodes both ran\"" +
-         ", \"interval\": \"percentile bootstrap over models (rliable), per model set\"" +
+         (unpaired.empty()
+              ? ", \"difference\": \"B - A per model, paired by model file, over the episodes both ran\""
+                ", \"interval\": \"percentile bootstrap over models (rliable), per model set\""
+              : ", \"difference\": \"mean over B's models - mean over A's models, unpaired (by model, not by "
+                "episode), each model over all its episodes\", \"interval\": \"percentile bootstrap resampling "
+                "A's and B's models independently\", \"mann_whitney\": \"two-sided; exact without ties and with "
+                "at most 8 models on a side, else normal approximation with tie and continuity correction "
+                "(scipy)\"") +
          ", \"holm\": \"over the policies compared in a model set\"},\n \"comparisons\": [";
   for (std::size_t i = 0; i < rows.size(); ++i) {
     const Row& r = rows[i];
-    const auto metric = [](double va, double vb, const MetricComparison& m) {
+    const bool u = !unpaired.empty();
+    const auto metric = [&](double va, double vb, const MetricComparison& m, const UnpairedMetricComparison& um) {
       return "{\"a_mean\": " + JsonNumber(va) + ", \"b_mean\": " + JsonNumber(vb) + ", " +
-             MetricComparisonJson(m).substr(1);
+             (u ? UnpairedMetricComparisonJson(um) : MetricComparisonJson(m)).substr(1);
     };
     out += std::string(i ? "," : "") + "\n  {\"model_set\": " + JsonString(r.c.model_set) + ", \"model_set_a\": " +
            JsonString(r.set_a) + ", \"model_set_b\": " + JsonString(r.set_b) + ", \"policy\": " +
            JsonString(r.c.policy) + ", \"paired_models\": " + std::to_string(r.c.paired_models) +
            ", \"models_a\": " + std::to_string(r.models_a) + ", \"models_b\": " + std::to_string(r.models_b) +
-           ", \"paired_episodes_per_model\": " + std::to_string(r.episodes) +
-           ",\n   \"success_percent\": " + metric(r.success_a, r.success_b, r.c.success) +
-           ",\n   \"return\": " + metric(r.return_a, r.return_b, r.c.reward) + "}";
+           (u ? ", \"episodes_per_model\": " : ", \"paired_episodes_per_model\": ") + std::to_string(r.episodes) +
+           ",\n   \"success_percent\": " + metric(r.success_a, r.success_b, r.c.success, r.us) +
+           ",\n   \"return\": " + metric(r.return_a, r.return_b, r.c.reward, r.ur) + "}";
   }
   return out + "\n ]}\n";
 }
@@ -245,6 +352,43 @@ std::string Table(const ResultsFolder& a, const ResultsFolder& b, const std::vec
   return out;
 }
 
+std::string UnpairedTable(const ResultsFolder& a, const ResultsFolder& b, const std::vector<Row>& rows,
+                          const std::string& why) {
+  const stats::BootstrapOptions& o = a.statistics;
+  char line[640];
+  std::string out = "A: " + a.dir + "\nB: " + b.dir + "\nenv (the same in both): " + EnvText(a) + "\n";
+  out += "UNPAIRED (by model, not by episode): " + why + "\n";
+  std::snprintf(line, sizeof(line),
+                "B - A = mean over B's models - mean over A's (each model over all its episodes, the same seed "
+                "and episodes in both), with %g %% percentile bootstrap CI resampling A's and B's models "
+                "independently (%d resamples, seed %llu, from A);\nMann-Whitney U of B against A, two-sided, p "
+                "(Holm over the policies of a model set); P(B > A) with CI (rliable)\n",
+                100 * o.confidence, o.resamples, static_cast<unsigned long long>(o.seed));
+  out += line;
+  std::snprintf(line, sizeof(line), "%-16s %-24s %-8s %8s %8s %8s %9s %9s  %-28s  %7s  %-21s  %s\n", "models",
+                "policy", "metric", "A models", "B models", "episodes", "A mean", "B mean", "B - A [CI]", "U",
+                "Mann-Whitney p (Holm)", "P(B > A) [CI]");
+  out += line;
+  for (const Row& r : rows) {
+    for (const auto& [name, m, va, vb] :
+         {std::tuple<const char*, const UnpairedMetricComparison*, double, double>{"success", &r.us, r.success_a,
+                                                                                   r.success_b},
+          {"return", &r.ur, r.return_a, r.return_b}}) {
+      char diff[96], poi[64];
+      std::snprintf(diff, sizeof(diff), "%+.2f [%+.2f, %+.2f]", m->difference.mean, m->difference.ci.lo,
+                    m->difference.ci.hi);
+      std::snprintf(poi, sizeof(poi), "%.2f [%.2f, %.2f]", m->improvement.p, m->improvement.ci.lo,
+                    m->improvement.ci.hi);
+      const std::string mw = PValue(m->mann_whitney.p) + " (" + PValue(m->mann_whitney_p_holm) + ")";
+      std::snprintf(line, sizeof(line), "%-16s %-24s %-8s %8d %8d %8d %9.2f %9.2f  %-28s  %7g  %-21s  %s\n",
+                    r.c.model_set.c_str(), r.c.policy.c_str(), name, r.models_a, r.models_b, r.episodes, va, vb,
+                    diff, m->mann_whitney.u, mw.c_str(), poi);
+      out += line;
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 int CompareCommand(const std::string& a_dir, const std::string& b_dir, const CompareOptions& options) {
@@ -252,8 +396,18 @@ int CompareCommand(const std::string& a_dir, const std::string& b_dir, const Com
     const ResultsFolder a = ReadResultsFolder(a_dir);
     const ResultsFolder b = ReadResultsFolder(b_dir);
     CheckEnv(a, b);
-    const std::vector<Row> rows = Rows(a, b, Pair(a, b, options.policies));
-    const std::string text = options.json ? Json(a, b, rows) : Table(a, b, rows);
+    const Pairing pairing = Pair(a, b, options.policies);
+    std::string no_common;
+    std::vector<Row> rows = Rows(a, b, pairing, &no_common);
+    std::string unpaired;
+    if (rows.empty()) {
+      rows = UnpairedRows(a, b, pairing, no_common);
+      unpaired = no_common + ": the same env, seed and episodes, so each folder's models are compared as an "
+                 "independent sample";
+    }
+    const std::string text = options.json       ? Json(a, b, rows, unpaired)
+                             : unpaired.empty() ? Table(a, b, rows)
+                                                : UnpairedTable(a, b, rows, unpaired);
     std::fwrite(text.data(), 1, text.size(), stdout);
     return 0;
   } catch (const std::exception& e) {

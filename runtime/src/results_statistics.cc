@@ -60,6 +60,25 @@ void CompareMetric(const std::vector<double>& x, const std::vector<double>& y,
       x, y, options, stats::StreamSeed(options.seed, stream + "/improvement"));
 }
 
+void CompareUnpairedMetric(const std::vector<double>& x, const std::vector<double>& y,
+                           const stats::BootstrapOptions& options, const std::string& stream,
+                           UnpairedMetricComparison* m) {
+  m->difference =
+      stats::MeanDifferenceWithInterval(x, y, options, stats::StreamSeed(options.seed, stream + "/difference"));
+  m->mann_whitney = stats::MannWhitney(x, y);
+  m->improvement = stats::ProbabilityOfImprovementWithInterval(
+      x, y, options, stats::StreamSeed(options.seed, stream + "/improvement"));
+}
+
+std::string UnpairedMetricComparisonJson(const UnpairedMetricComparison& m) {
+  return "{\"difference\": {\"mean\": " + JsonNumber(m.difference.mean) + ", \"mean_ci\": " +
+         Json(m.difference.ci) + "}, \"mann_whitney\": {\"u\": " + JsonNumber(m.mann_whitney.u) +
+         ", \"method\": " + JsonString(m.mann_whitney.exact ? "exact" : "asymptotic") + ", \"p\": " +
+         JsonNumber(m.mann_whitney.p) + ", \"p_holm\": " + JsonNumber(m.mann_whitney_p_holm) +
+         "}, \"probability_of_improvement\": " + JsonNumber(m.improvement.p) +
+         ", \"probability_of_improvement_ci\": " + Json(m.improvement.ci) + "}";
+}
+
 // Holm over the comparisons of the same model set, for each metric and test separately
 void AdjustHolm(std::vector<Comparison>* comparisons) {
   std::map<std::string, std::vector<Comparison*>> families;

@@ -17,6 +17,21 @@ void AddStatistics(RunSummary* summary);
 // names the estimate (StreamSeed). The Holm fields are left to AdjustHolm.
 void CompareMetric(const std::vector<double>& x, const std::vector<double>& y,
                    const stats::BootstrapOptions& options, const std::string& stream, MetricComparison* m);
+// One metric of two independent samples of per-model scores (symx compare of
+// folders with no common model file): mean(x) - mean(y) with an interval
+// resampling x and y independently, Mann-Whitney U, P(x > y) with its
+// interval. The Holm field is left to the caller.
+struct UnpairedMetricComparison {
+  stats::MeanDifference difference;
+  stats::MannWhitneyResult mann_whitney;
+  double mann_whitney_p_holm = 0;
+  stats::Improvement improvement;
+};
+void CompareUnpairedMetric(const std::vector<double>& x, const std::vector<double>& y,
+                           const stats::BootstrapOptions& options, const std::string& stream,
+                           UnpairedMetricComparison* m);
+// {"difference": {"mean", "mean_ci"}, "mann_whitney": ..., "probability_of_improvement": ...}
+std::string UnpairedMetricComparisonJson(const UnpairedMetricComparison& m);
 // Holm's adjustment over the comparisons that share a model_set, per metric and test.
 void AdjustHolm(std::vector<Comparison>* comparisons);
 // {"difference": ..., "wilcoxon": ..., "sign_test": ..., "probability_of_improvement": ...}
