@@ -184,7 +184,7 @@ int main(int argc, char** argv) {
   // symx compare (compare_command.cc, docs/statistics.md)
   std::string compare_a, compare_b;
   symx::CompareOptions compare_options;
-  auto* compare = app.add_subcommand("compare", "compare two results folders of symx run (B - A, paired by model and episode)");
+  auto* compare = app.add_subcommand("compare", "compare two results folders of symx run (B - A, paired by model and episode; unpaired by model when no model file is common)");
   compare->add_option("results_a", compare_a, "results folder A")->required();
   compare->add_option("results_b", compare_b, "results folder B")->required();
   compare->add_option("--policy", compare_options.policies, "compare only this policy (repeatable)");
