@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -36,31 +37,34 @@ std::string ShareScriptPath(const std::string& name) {
   return fs::is_regular_file(script) ? script.lexically_normal().string() : "";
 }
 
-bool RunPythonScript(const std::string& script, const std::vector<std::string>& script_args, std::string* error) {
+PythonExit RunPython(const std::vector<std::string>& python_args) {
+  PythonExit run;
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  std::vector<std::string> args = {python, script};
-  args.insert(args.end(), script_args.begin(), script_args.end());
+  std::vector<std::string> args = {python};
+  args.insert(args.end(), python_args.begin(), python_args.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
   // the script's stderr comes back through a pipe: its last line is the reason for a failure
   int pipe_fds[2];
   if (::pipe2(pipe_fds, O_CLOEXEC) != 0) {
-    *error = std::string("cannot start python3: ") + std::strerror(errno);
-    return false;
+    run.error = std::string("cannot start python3: ") + std::strerror(errno);
+    return run;
   }
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_adddup2(&actions, pipe_fds[1], STDERR_FILENO);
   pid_t pid;
+  std::fflush(stdout);  // the child writes to the same stdout
   const int spawned = posix_spawnp(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
   ::close(pipe_fds[1]);
   if (spawned != 0) {
     ::close(pipe_fds[0]);
-    *error = "cannot start " + python + ": " + std::strerror(spawned);
-    return false;
+    run.error = "cannot start " + python + ": " + std::strerror(spawned);
+    return run;
   }
+  run.started = true;
   std::string errors;
   char buf[4096];
   for (;;) {
@@ -77,12 +81,23 @@ bool RunPythonScript(const std::string& script, const std::vector<std::string>& 
   do {
     waited = waitpid(pid, &status, 0);
   } while (waited < 0 && errno == EINTR);
-  if (waited == pid && WIFEXITED(status) && WEXITSTATUS(status) == 0) return true;
-  const std::string reason = OneLine(LastLine(errors));
-  if (!reason.empty()) {
-    *error = reason;
-  } else if (waited == pid && WIFSIGNALED(status)) {
-    *error = script + " was killed by signal " + std::to_string(WTERMSIG(status));
+  if (waited == pid && WIFEXITED(status)) run.exit_code = WEXITSTATUS(status);
+  if (waited == pid && WIFSIGNALED(status)) run.signal = WTERMSIG(status);
+  run.last_line = OneLine(LastLine(errors));
+  return run;
+}
+
+bool RunPythonScript(const std::string& script, const std::vector<std::string>& script_args, std::string* error) {
+  std::vector<std::string> args = {script};
+  args.insert(args.end(), script_args.begin(), script_args.end());
+  const PythonExit run = RunPython(args);
+  if (run.ok()) return true;
+  if (!run.started) {
+    *error = run.error;
+  } else if (!run.last_line.empty()) {
+    *error = run.last_line;
+  } else if (run.signal != 0) {
+    *error = script + " was killed by signal " + std::to_string(run.signal);
   } else {
     *error = script + " failed with no message";
   }
