@@ -37,6 +37,26 @@ struct Pairing {
 
 std::string Shown(const std::string& value) { return value.empty() ? "absent" : "'" + value + "'"; }
 
+std::string EnvValue(const ResultsFolder& r, const std::string& key) {
+  return Shown(r.env.count(key) ? r.env.at(key) : "");
+}
+
+// A row for one (model set pair, policy) that both folders ran: the sets, the
+// model counts and the labels; the caller adds the episodes and statistics.
+template <typename Jobs>
+Row StartRow(const std::string& set_a, const std::string& set_b, const std::string& policy, const Jobs& ja,
+             const Jobs& jb) {
+  Row row;
+  row.set_a = set_a;
+  row.set_b = set_b;
+  row.models_a = static_cast<int>(ja.size());
+  row.models_b = static_cast<int>(jb.size());
+  row.c.model_set = set_a == set_b ? set_a : set_a + "|" + set_b;
+  row.c.policy = policy;
+  row.c.baseline = "A";
+  return row;
+}
+
 std::string Names(const std::vector<std::string>& names) {
   std::vector<std::string> shown(names.begin(), names.begin() + std::min<std::size_t>(names.size(), 5));
   if (names.size() > 5) shown.push_back("... " + std::to_string(names.size() - 5) + " more");
@@ -47,6 +67,15 @@ double Mean(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x;
   return v.empty() ? 0 : sum / v.size();
+}
+
+// the means over models of success % and return, A's and B's
+void SetMeans(const std::vector<double>& sa, const std::vector<double>& sb, const std::vector<double>& ra,
+              const std::vector<double>& rb, Row* row) {
+  row->success_a = Mean(sa);
+  row->success_b = Mean(sb);
+  row->return_a = Mean(ra);
+  row->return_b = Mean(rb);
 }
 
 void CheckEnv(const ResultsFolder& a, const ResultsFolder& b) {
@@ -105,11 +134,7 @@ std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pair
       const auto ja = a.jobs.at(set_a).find(policy);
       const auto jb = b.jobs.at(set_b).find(policy);
       if (ja == a.jobs.at(set_a).end() || jb == b.jobs.at(set_b).end()) continue;
-      Row row;
-      row.set_a = set_a;
-      row.set_b = set_b;
-      row.models_a = static_cast<int>(ja->second.size());
-      row.models_b = static_cast<int>(jb->second.size());
+      Row row = StartRow(set_a, set_b, policy, ja->second, jb->second);
       std::vector<double> sa, sb, ra, rb;
       for (const auto& [model, ea] : ja->second) {
         names_a.push_back(model);
@@ -129,8 +154,7 @@ std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pair
         if (n == 0) {
           throw ResultsError("not comparable: different episodes: " + set_a + "/" + model + "/" + policy +
                              " has no (seed, episode) in both " + a.episodes_file + " and " + b.episodes_file +
-                             " (env.seed " + Shown(a.env.count("seed") ? a.env.at("seed") : "") + " and " +
-                             Shown(b.env.count("seed") ? b.env.at("seed") : "") + ")");
+                             " (env.seed " + EnvValue(a, "seed") + " and " + EnvValue(b, "seed") + ")");
         }
         row.episodes = n;
         sa.push_back(100.0 * success[0] / n);
@@ -140,18 +164,12 @@ std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pair
       }
       for (const auto& [model, eb] : jb->second) names_b.push_back(model);
       if (sa.empty()) continue;
-      row.c.model_set = set_a == set_b ? set_a : set_a + "|" + set_b;
-      row.c.policy = policy;
-      row.c.baseline = "A";
       row.c.paired_models = static_cast<int>(sa.size());
       const stats::BootstrapOptions& options = a.statistics;
       const std::string stream = "compare/" + row.c.model_set + "/" + policy;
       CompareMetric(sb, sa, options, stream + "/success", &row.c.success);
       CompareMetric(rb, ra, options, stream + "/return", &row.c.reward);
-      row.success_a = Mean(sa);
-      row.success_b = Mean(sb);
-      row.return_a = Mean(ra);
-      row.return_b = Mean(rb);
+      SetMeans(sa, sb, ra, rb, &row);
       rows.push_back(std::move(row));
     }
   }
@@ -169,10 +187,6 @@ std::vector<Row> Rows(const ResultsFolder& a, const ResultsFolder& b, const Pair
   AdjustHolm(&family);
   for (std::size_t i = 0; i < rows.size(); ++i) rows[i].c = family[i];
   return rows;
-}
-
-std::string EnvValue(const ResultsFolder& r, const std::string& key) {
-  return Shown(r.env.count(key) ? r.env.at(key) : "");
 }
 
 // success % and mean return of one model over all its episodes
@@ -206,11 +220,7 @@ std::vector<Row> UnpairedRows(const ResultsFolder& a, const ResultsFolder& b, co
       const auto ja = a.jobs.at(set_a).find(policy);
       const auto jb = b.jobs.at(set_b).find(policy);
       if (ja == a.jobs.at(set_a).end() || jb == b.jobs.at(set_b).end()) continue;
-      Row row;
-      row.set_a = set_a;
-      row.set_b = set_b;
-      row.models_a = static_cast<int>(ja->second.size());
-      row.models_b = static_cast<int>(jb->second.size());
+      Row row = StartRow(set_a, set_b, policy, ja->second, jb->second);
       std::vector<double> sa, sb, ra, rb;
       for (const auto* job : {&ja->second, &jb->second}) {
         for (const auto& [model, episodes] : *job) {
@@ -228,17 +238,11 @@ std::vector<Row> UnpairedRows(const ResultsFolder& a, const ResultsFolder& b, co
         }
       }
       row.episodes = static_cast<int>(reference->size());
-      row.c.model_set = set_a == set_b ? set_a : set_a + "|" + set_b;
-      row.c.policy = policy;
-      row.c.baseline = "A";
       const stats::BootstrapOptions& options = a.statistics;
       const std::string stream = "compare-unpaired/" + row.c.model_set + "/" + policy;
       CompareUnpairedMetric(sb, sa, options, stream + "/success", &row.us);
       CompareUnpairedMetric(rb, ra, options, stream + "/return", &row.ur);
-      row.success_a = Mean(sa);
-      row.success_b = Mean(sb);
-      row.return_a = Mean(ra);
-      row.return_b = Mean(rb);
+      SetMeans(sa, sb, ra, rb, &row);
       rows.push_back(std::move(row));
     }
   }
