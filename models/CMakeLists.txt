@@ -11,6 +11,7 @@ target_link_libraries(symx_train
 target_compile_options(symx_train PRIVATE ${SYMX_WARNINGS})
 
 # symx train draws learning_curves.png with <prefix>/share/symx/learning_curves.py
+# (which imports plot_results.py, put beside it by runtime/CMakeLists.txt)
 configure_file(${PROJECT_SOURCE_DIR}/scripts/learning_curves.py
   ${CMAKE_BINARY_DIR}/share/symx/learning_curves.py COPYONLY)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/learning_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)

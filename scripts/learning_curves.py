@@ -21,12 +21,12 @@ import math
 import os
 import sys
 
+# one copy of the failure type and the atomic PNG write: the run figures'
+# (plot_results.py sits beside this script, in scripts/ and in share/symx)
+from plot_results import Failure, save_atomically
+
 HEADER = ["episodes", "steps", "mean_return_last100", "success_50mm_last100"]
 OUTPUT = "learning_curves.png"
-
-
-class Failure(Exception):
-    """One line for the user: what failed and why."""
 
 
 def read_log(path):
@@ -67,25 +67,6 @@ def bands(curves, grid, column):
         inside = (grid >= x[0]) & (grid <= x[-1])
         values[i, inside] = np.interp(grid[inside], x, y)
     return [np.nanpercentile(values, q, axis=0) for q in (25, 50, 75)]
-
-
-def save_atomically(fig, path):
-    # the temporary name follows symx's NAME.tmp.PID.N pattern, so a killed
-    # writer's leftover is cleaned by the next run
-    temp = f"{path}.tmp.{os.getpid()}.0"
-    try:
-        fig.savefig(temp, dpi=110, format="png")
-        os.replace(temp, path)
-    except OSError as e:
-        raise Failure(f"{path}: {e.strerror or e}") from None
-    except Exception as e:  # matplotlib's own errors
-        raise Failure(f"{path}: {type(e).__name__}: {e}") from None
-    finally:
-        if os.path.exists(temp):
-            try:
-                os.remove(temp)
-            except OSError:
-                pass
 
 
 def draw(folder, quiet):
