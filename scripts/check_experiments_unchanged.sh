@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Reruns Experiments 1 and 2 on the 200 shipped models and compares summary.json
 # and episodes.csv (the checkout's path replaced by <root>) with the digests in
-# tests/data/experiment_digests.txt. episodes.csv is hashed byte for byte;
+# tests/data/experiment_digests.txt. episodes.csv is hashed byte for byte in
+# the columns the digests were taken with (through mean_value_gap);
 # summary.json without its "provenance" object (date, times, commit: different
 # every run), in a canonical form: parsed and written back by Python's json
 # (indent 2, keys in file order; numbers as the shortest text that reads back
@@ -18,15 +19,22 @@ build=${1:-$root/build}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 status=0
-# summary.json: drop "provenance", write back canonically; anything else: as is
+# summary.json: drop "provenance", write back canonically; episodes.csv: the
+# columns up to mean_value_gap, byte for byte (the columns after it, steps,
+# first_success_step, view_share and start_*, came later: tests check them)
 canonical() {
   if [ "$1" = summary.json ]; then
-    python3 -c 'import json, sys
+    /usr/bin/python3 -c 'import json, sys
 s = json.load(sys.stdin)
 s.pop("provenance", None)
 sys.stdout.write(json.dumps(s, indent=2, ensure_ascii=False) + "\n")'
   else
-    cat
+    /usr/bin/python3 -c 'import csv, io, sys
+rows = list(csv.reader(io.StringIO(sys.stdin.read(), newline="")))
+keep = rows[0].index("mean_value_gap") + 1
+out = io.StringIO(newline="")
+csv.writer(out, lineterminator="\n").writerows(row[:keep] for row in rows)
+sys.stdout.write(out.getvalue())'
   fi
 }
 for e in 1 2; do

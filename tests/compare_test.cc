@@ -322,8 +322,11 @@ TEST_F(CompareTest, BadFilesAreOneLineNamingTheFile) {
   no_success.replace(no_success.find(",success,"), 9, ",succeeded,");
   std::string bad_return = episodes;
   const std::size_t line2 = bad_return.find('\n') + 1;
-  bad_return.replace(line2, bad_return.find('\n', line2) - line2,
-                     "exp1," + dir_ + "/trained/a2c_seed000.pt,base,0,1,nan,0,0,1,identity:100,0");
+  {  // row 2's return (the 6th field) becomes nan; no field before it holds a comma
+    std::size_t at = line2;
+    for (int field = 0; field < 5; ++field) at = bad_return.find(',', at) + 1;
+    bad_return.replace(at, bad_return.find(',', at) - at, "nan");
+  }
   const std::string no_row = episodes.substr(0, episodes.rfind('\n', episodes.size() - 2) + 1);
   for (const Case& c : {
            Case{"summary.json", "", a + "/summary.json: no such file (expected a results folder of symx run)"},

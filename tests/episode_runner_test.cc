@@ -81,6 +81,20 @@ TEST(PlayEpisodes, ASlotsTallyDoesNotDependOnItsBatch) {
   }
 }
 
+TEST(PlayEpisodes, RecordsTheStartStateAndTheStepOfFirstSuccess) {
+  const auto task = MakeTask("point_mass");  // runs on past the goal to the time limit
+  // 0.12: within 0.05 after step 2; 0.62: after step 12; 3.0 lies beyond the
+  // arena's wall at 1, out of reach: never
+  const std::vector<EpisodeTally> t = Play(*task, {0.12, 0.62, 3.0});
+  EXPECT_EQ(t[0].first_success_step, 2);
+  EXPECT_EQ(t[1].first_success_step, 12);
+  EXPECT_EQ(t[2].first_success_step, -1);
+  EXPECT_FALSE(t[2].success);
+  EXPECT_EQ(t[0].start, (std::vector<double>{0.0, 0.0, 0.12, 0.0}));
+  EXPECT_EQ(t[2].start, (std::vector<double>{0.0, 0.0, 3.0, 0.0}));
+  EXPECT_EQ(task->spec().StateNames(), (std::vector<std::string>{"x", "y", "goal_x", "goal_y"}));
+}
+
 TEST(PlayEpisodes, ATerminateOptionOtherThanTrueOrFalseIsRefused) {
   try {
     MakeTask("point_mass", {{"terminate", "yes"}});

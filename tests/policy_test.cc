@@ -147,17 +147,26 @@ TEST(SymmetryPolicy, WithNoCandidatesItIsTheBasePolicyStepForStep) {
   // the plain loop: act on the observation, step
   WidowXReachBatch sim(6);
   sim.ResetAll(3, 0);
+  std::vector<std::vector<double>> starts(6, std::vector<double>(8));
+  for (int i = 0; i < 6; ++i) sim.GetState(i, starts[i].data());
   std::vector<float> a(6 * 6), r(6);
   std::vector<double> returns(6, 0.0);
+  std::vector<int> first_within_50mm(6, -1);
   for (int t = 0; t < kEpisodeSteps; ++t) {
     model->Act(sim.observations(), 6, a.data());
     sim.Step(a.data(), r.data());
-    for (int i = 0; i < 6; ++i) returns[i] += r[i];
+    for (int i = 0; i < 6; ++i) {
+      returns[i] += r[i];
+      if (first_within_50mm[i] < 0 && sim.distance(i) <= 0.05) first_within_50mm[i] = t + 1;
+    }
   }
   for (int i = 0; i < 6; ++i) {
     EXPECT_EQ(results[i].episode_return, returns[i]) << "episode " << i;
     EXPECT_EQ(results[i].metrics.at(1), sim.distance(i));  // final_distance
     EXPECT_EQ(results[i].wins, std::vector<int>{kEpisodeSteps});
+    EXPECT_EQ(results[i].steps, kEpisodeSteps);
+    EXPECT_EQ(results[i].start, starts[i]) << "q1..q5, goal xyz at the start of episode " << i;
+    EXPECT_EQ(results[i].first_success_step, first_within_50mm[i]) << "episode " << i;
   }
 }
 

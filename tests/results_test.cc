@@ -29,6 +29,7 @@ using ::testing::Not;
 
 // widowx_reach's metrics
 const std::vector<std::string> kMetrics = {"min_distance", "final_distance"};
+const std::vector<std::string> kStart = {"q1", "goal_x"};
 
 // a job whose episodes succeed `successes` times out of `n`, each returning `ret`
 JobResult Job(const std::string& model, const std::string& policy, int successes, int n, double ret) {
@@ -38,6 +39,7 @@ JobResult Job(const std::string& model, const std::string& policy, int successes
   job.policy = policy;
   job.candidate_labels = {"identity", "mirror"};
   job.metric_names = kMetrics;
+  job.start_names = kStart;
   for (int i = 0; i < n; ++i) {
     EpisodeResult e;
     e.episode = i;
@@ -47,6 +49,9 @@ JobResult Job(const std::string& model, const std::string& policy, int successes
     e.metrics = {e.success ? 0.01 : 0.2, 0.3};
     e.wins = {75, 25};
     e.mean_value_gap = 0.5;
+    e.steps = 100;
+    e.first_success_step = e.success ? 10 + i : -1;
+    e.start = {0.25 * i, -0.125};
     job.episodes.push_back(e);
   }
   return job;
@@ -169,15 +174,15 @@ TEST(JobFiles, RoundTripAndRejectAnotherFingerprint) {
   const std::string path = dir + "/" + JobFileName(job);
   EXPECT_THAT(path, HasSubstr("set__m0__mirror.csv"));
   WriteFileAtomically(path, JobCsv(job, "abc"));
-  const auto back = ReadJobCsv(path, "abc", kMetrics);
+  const auto back = ReadJobCsv(path, "abc", kMetrics, kStart);
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->candidate_labels, job.candidate_labels);
   ASSERT_EQ(back->episodes.size(), 4u);
   EXPECT_EQ(back->episodes[2].wins, (std::vector<int>{75, 25}));
   EXPECT_DOUBLE_EQ(back->episodes[1].episode_return, -2.5);
-  EXPECT_FALSE(ReadJobCsv(path, "other", kMetrics).has_value());
+  EXPECT_FALSE(ReadJobCsv(path, "other", kMetrics, kStart).has_value());
   testing::WriteText(path, ReadFile(path).substr(0, 120));  // a truncated file is not reused
-  EXPECT_FALSE(ReadJobCsv(path, "abc", kMetrics).has_value());
+  EXPECT_FALSE(ReadJobCsv(path, "abc", kMetrics, kStart).has_value());
 }
 
 TEST(JobFiles, KeepEveryDigitSoAResumedRunIsExact) {
@@ -187,7 +192,7 @@ TEST(JobFiles, KeepEveryDigitSoAResumedRunIsExact) {
   job.episodes[0].metrics[0] = 0.1 + 0.2;
   job.episodes[1].metrics[1] = 1.0 / 3.0;
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics, kStart);
   ASSERT_TRUE(back.has_value());
   EXPECT_EQ(back->episodes[0].episode_return, job.episodes[0].episode_return);  // bit for bit
   EXPECT_EQ(back->episodes[0].metrics[0], job.episodes[0].metrics[0]);
@@ -200,14 +205,41 @@ TEST(JobFiles, AModelPathWithCommasQuotesAndNewlinesRoundTrips) {
   const std::string dir = testing::MakeTempDir();
   const JobResult job = Job("/models/a,b \"c\"\nd.pt", "mirror", 1, 2, -1.0);
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics, kStart);
   ASSERT_TRUE(back.has_value()) << ReadFile(dir + "/j.csv");
   EXPECT_EQ(back->model_file, job.model_file);
   const auto rows = ParseCsv(EpisodesCsv({job}));
   ASSERT_TRUE(rows.has_value());
   ASSERT_EQ(rows->size(), 3u);
-  for (const auto& row : *rows) EXPECT_EQ(row.size(), 11u);
+  for (const auto& row : *rows) EXPECT_EQ(row.size(), 16u);
   EXPECT_EQ((*rows)[1][1], job.model_file);
+}
+
+TEST(EpisodesCsv, SaysWhereEachEpisodeStartedWhenItFirstSucceededAndEachViewsShare) {
+  JobResult job = Job("m0", "mirror", 1, 2, -1.0);
+  job.episodes[0].wins = {60, 15};
+  job.episodes[0].steps = 75;  // ended early by the task
+  const auto rows = ParseCsv(EpisodesCsv({job}));
+  ASSERT_TRUE(rows.has_value());
+  const std::vector<std::string> header = (*rows)[0];
+  EXPECT_EQ(std::vector<std::string>(header.begin() + 11, header.end()),
+            (std::vector<std::string>{"steps", "first_success_step", "view_share", "start_q1", "start_goal_x"}));
+  EXPECT_EQ(std::vector<std::string>((*rows)[1].begin() + 11, (*rows)[1].end()),
+            (std::vector<std::string>{"75", "10", "identity:0.8|mirror:0.2", "0", "-0.125"}));
+  EXPECT_EQ(std::vector<std::string>((*rows)[2].begin() + 11, (*rows)[2].end()),
+            (std::vector<std::string>{"100", "", "identity:0.75|mirror:0.25", "0.25", "-0.125"}));
+  // job files keep them exactly, and a file of other start columns is not reused
+  const std::string dir = testing::MakeTempDir();
+  job.episodes[1].start[0] = 1.0 / 3.0;
+  WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics, kStart);
+  ASSERT_TRUE(back.has_value());
+  EXPECT_EQ(back->episodes[0].steps, 75);
+  EXPECT_EQ(back->episodes[0].first_success_step, 10);
+  EXPECT_EQ(back->episodes[1].first_success_step, -1);
+  EXPECT_EQ(back->episodes[1].start, job.episodes[1].start);  // bit for bit
+  EXPECT_EQ(back->start_names, kStart);
+  EXPECT_FALSE(ReadJobCsv(dir + "/j.csv", "fp", kMetrics, {"q1"}).has_value());
 }
 
 TEST(Csv, QuotesPerRfc4180AndReadsBack) {
@@ -249,10 +281,10 @@ TEST(Summarize, AverageModesReportNoWinnerAndNoValueGap) {
   EXPECT_THAT(json, HasSubstr("\"mean_value_gap\": null"));
   EXPECT_THAT(SummaryTable(s), HasSubstr("all views averaged"));
   const std::string csv = EpisodesCsv({job});
-  EXPECT_THAT(csv, HasSubstr(",1,,\n"));  // success, empty wins, empty value gap
+  EXPECT_THAT(csv, HasSubstr(",1,,,100,10,,0,-0.125\n")) << csv;  // empty wins, value gap and view share
   const std::string dir = testing::MakeTempDir();
   WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
-  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics);
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics, kStart);
   ASSERT_TRUE(back.has_value());
   EXPECT_TRUE(back->episodes[0].wins.empty());
   EXPECT_TRUE(std::isnan(back->episodes[0].mean_value_gap));

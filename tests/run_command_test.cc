@@ -391,7 +391,7 @@ TEST_F(RunCommandTest, AModelPathWithACommaAndQuotesKeepsTheCsvAndResume) {
   ASSERT_EQ(rows->size(), 1u + 3 * 3 * 8);
   int named = 0;
   for (const auto& row : *rows) {
-    EXPECT_EQ(row.size(), 11u);
+    EXPECT_EQ(row.size(), rows->front().size());
     named += row[1] == dir_ + "/models/a,b \"c\".pt";
   }
   EXPECT_EQ(named, 3 * 8);

@@ -23,6 +23,9 @@ std::vector<EpisodeTally> PlayEpisodes(TaskBatch& batch, const TaskSpec& spec, c
   LiveSlots live(n, 1);
   int live_count = n;
   for (int i = 0; i < n; ++i) {
+    tallies[i].start.resize(spec.state_dim());
+    batch.GetState(i, tallies[i].start.data());
+    if (batch.Success(i)) tallies[i].first_success_step = 0;
     if (batch.done(i)) {  // ended before its first step (a task may start in a terminal state)
       live[i] = 0;
       --live_count;
@@ -43,6 +46,7 @@ std::vector<EpisodeTally> PlayEpisodes(TaskBatch& batch, const TaskSpec& spec, c
     }
     if (stepped) stepped(t, rewards.data(), live);
     for (int i = 0; i < n; ++i) {
+      if (live[i] && tallies[i].first_success_step < 0 && batch.Success(i)) tallies[i].first_success_step = t + 1;
       if (live[i] && batch.done(i)) {
         live[i] = 0;
         --live_count;

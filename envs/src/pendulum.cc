@@ -188,7 +188,7 @@ PendulumTask::PendulumTask() {
   spec_.action_names = {"torque"};
   spec_.metrics = {"final_abs_angle", "upright_steps"};
   spec_.success = "final_abs_angle < 0.1 rad (upright after the last step)";
-  spec_.state_blocks = {{"theta", 1}, {"thetadot", 1}};
+  spec_.state_blocks = {{"theta", 1, {"theta"}}, {"thetadot", 1, {"thetadot"}}};
   spec_.near_bounds = "near the +-8 rad/s speed clip";
 }
 

@@ -119,7 +119,7 @@ PointMassTask::PointMassTask(PointMassOptions options) : options_(options) {
   spec_.action_names = {"velocity x", "velocity y"};
   spec_.metrics = {"min_distance", "final_distance"};
   spec_.success = "min_distance <= 0.05 (within 0.05 of the goal after some step)";
-  spec_.state_blocks = {{"position", 2}, {"goal", 2}};
+  spec_.state_blocks = {{"position", 2, {"x", "y"}}, {"goal", 2, {"goal_x", "goal_y"}}};
   spec_.near_bounds = "near the arena wall";
 }
 

@@ -279,7 +279,7 @@ ReacherTask::ReacherTask(ReacherOptions options) : options_(options) {
   spec_.action_names = {"torque joint0", "torque joint1"};
   spec_.metrics = {"final_distance", "min_distance"};
   spec_.success = "final_distance < 0.019 m (the fingertip touches the target after the last step)";
-  spec_.state_blocks = {{"q", 2}, {"target", 2}, {"qvel", 2}};
+  spec_.state_blocks = {{"q", 2, {"q0", "q1"}}, {"target", 2, {"target_x", "target_y"}}, {"qvel", 2, {"v0", "v1"}}};
   spec_.near_bounds = "near joint1's +-3.0 rad limit";
 }
 

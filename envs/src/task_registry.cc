@@ -100,6 +100,20 @@ std::string ExactText(double value) {
   return buf;
 }
 
+std::vector<std::string> TaskSpec::StateNames() const {
+  std::vector<std::string> names;
+  for (const auto& b : state_blocks) {
+    for (int k = 0; k < b.size; ++k) {
+      if (k < static_cast<int>(b.elements.size())) {
+        names.push_back(b.elements[k]);
+      } else {
+        names.push_back(b.size == 1 ? b.name : b.name + std::to_string(k + 1));
+      }
+    }
+  }
+  return names;
+}
+
 std::string TaskSpec::ObsName(int i) const {
   std::string out = "obs[" + std::to_string(i) + "]";
   if (i >= 0 && i < static_cast<int>(obs_names.size())) out += " " + obs_names[i];

@@ -23,7 +23,7 @@ TaskSpec WidowXSpec(const WidowXReachOptions& options) {
   s.action_names = {"q1 delta", "q2 delta", "q3 delta", "q4 delta", "q5 delta", "gripper (unused)"};
   s.metrics = {"min_distance", "final_distance"};
   s.success = "min_distance <= 0.05 m (EE within 50 mm of the goal after some step)";
-  s.state_blocks = {{"q", kNumJoints}, {"goal", 3}};
+  s.state_blocks = {{"q", kNumJoints, {"q1", "q2", "q3", "q4", "q5"}}, {"goal", 3, {"goal_x", "goal_y", "goal_z"}}};
   s.near_bounds = "near the +-3.2 joint clip";
   return s;
 }

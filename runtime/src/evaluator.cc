@@ -82,6 +82,9 @@ std::vector<EpisodeResult> EvaluateJob(const ActorCriticModel& model, SymmetryPo
       r.episode_return = tally.episode_return;
       r.metrics = tally.metrics;
       r.success = tally.success;
+      r.steps = tally.steps;
+      r.first_success_step = tally.first_success_step;
+      r.start = tally.start;
       r.mean_value_gap = has_winner && tally.steps > 0 ? r.mean_value_gap / tally.steps
                                                        : std::numeric_limits<double>::quiet_NaN();
     }

@@ -68,11 +68,26 @@ void MeanStd(const std::vector<double>& v, double* mean, double* stddev) {
   *stddev = std::sqrt(s / std::max<std::size_t>(v.size(), 1));
 }
 
-// The columns: fixed ones around the task's metrics (widowx_reach: min_distance, final_distance).
-std::string EpisodeHeader(const std::vector<std::string>& metric_names) {
+// "identity:0.62|reflect_y:0.38": the share of the episode's steps each view won
+std::string ViewShareText(const JobResult& job, const EpisodeResult& e) {
+  std::string out;
+  for (std::size_t k = 0; k < e.wins.size(); ++k) {
+    const double share = e.steps > 0 ? static_cast<double>(e.wins[k]) / e.steps : 0.0;
+    out += (k ? "|" : "") + job.candidate_labels[k] + ":" + Fmt("%.4g", share);
+  }
+  return out;
+}
+
+// The columns: fixed ones around the task's metrics (widowx_reach: min_distance,
+// final_distance), then what a user needs to look at one episode: its length,
+// the step of first success, each view's share and the start state
+// (widowx_reach: start_q1 .. start_q5, start_goal_x .. start_goal_z).
+std::string EpisodeHeader(const std::vector<std::string>& metric_names, const std::vector<std::string>& start_names) {
   std::string out = "model_set,model,policy,episode,seed,return,";
   for (const auto& m : metric_names) out += m + ",";
-  return out + "success,wins,mean_value_gap";
+  out += "success,wins,mean_value_gap,steps,first_success_step,view_share";
+  for (const auto& s : start_names) out += ",start_" + s;
+  return out;
 }
 
 // `digits`: 9 for episodes.csv, 17 for job files (exact: a resumed run reproduces every output)
@@ -83,7 +98,10 @@ std::string EpisodeRow(const JobResult& job, const EpisodeResult& e, int digits)
   std::vector<std::string> fields = {job.model_set, job.model_file, job.policy, std::to_string(e.episode),
                                      std::to_string(e.seed), Fmt(f, e.episode_return)};
   for (double m : e.metrics) fields.push_back(Fmt(f, m));
-  fields.insert(fields.end(), {e.success ? "1" : "0", WinsText(job, e), gap});
+  fields.insert(fields.end(), {e.success ? "1" : "0", WinsText(job, e), gap, std::to_string(e.steps),
+                               e.first_success_step < 0 ? "" : std::to_string(e.first_success_step),
+                               ViewShareText(job, e)});
+  for (double s : e.start) fields.push_back(Fmt(f, s));
   return CsvRow(fields);
 }
 
@@ -95,25 +113,28 @@ std::string JobFileName(const JobResult& job) {
 }
 
 std::string JobCsv(const JobResult& job, const std::string& fingerprint) {
-  std::string out = "# fingerprint: " + fingerprint + "\n" + EpisodeHeader(job.metric_names) + "\n";
+  std::string out =
+      "# fingerprint: " + fingerprint + "\n" + EpisodeHeader(job.metric_names, job.start_names) + "\n";
   for (const auto& e : job.episodes) out += EpisodeRow(job, e, 17) + "\n";
   return out;
 }
 
 std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint,
-                                    const std::vector<std::string>& metric_names) {
+                                    const std::vector<std::string>& metric_names,
+                                    const std::vector<std::string>& start_names) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return std::nullopt;
   std::string line;
   if (!std::getline(in, line) || line != "# fingerprint: " + fingerprint) return std::nullopt;
-  if (!std::getline(in, line) || line != EpisodeHeader(metric_names)) return std::nullopt;
-  const std::size_t metrics = metric_names.size(), columns = 9 + metrics;
+  if (!std::getline(in, line) || line != EpisodeHeader(metric_names, start_names)) return std::nullopt;
+  const std::size_t metrics = metric_names.size(), columns = 12 + metrics + start_names.size();
   std::stringstream rest;
   rest << in.rdbuf();
   const auto rows = ParseCsv(rest.str());
   if (!rows) return std::nullopt;
   JobResult job;
   job.metric_names = metric_names;
+  job.start_names = start_names;
   try {
     for (const auto& f : *rows) {
       if (f.size() != columns) return std::nullopt;
@@ -138,6 +159,10 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
       }
       job.candidate_labels = labels;
       e.mean_value_gap = f[rest + 2].empty() ? std::nan("") : std::stod(f[rest + 2]);
+      e.steps = std::stoi(f[rest + 3]);
+      e.first_success_step = f[rest + 4].empty() ? -1 : std::stoi(f[rest + 4]);
+      // rest + 5, view_share, follows from wins and steps
+      for (std::size_t s = 0; s < start_names.size(); ++s) e.start.push_back(std::stod(f[rest + 6 + s]));
       job.episodes.push_back(std::move(e));
     }
   } catch (const std::exception&) {
@@ -149,7 +174,9 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
 
 std::string EpisodesCsv(const std::vector<JobResult>& jobs) {
   // every job of a run evaluates the same task
-  std::string out = EpisodeHeader(jobs.empty() ? std::vector<std::string>{} : jobs.front().metric_names) + "\n";
+  const JobResult empty;
+  const JobResult& shape = jobs.empty() ? empty : jobs.front();
+  std::string out = EpisodeHeader(shape.metric_names, shape.start_names) + "\n";
   for (const auto& job : jobs) {
     for (const auto& e : job.episodes) out += EpisodeRow(job, e, 9) + "\n";
   }

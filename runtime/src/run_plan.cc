@@ -97,13 +97,14 @@ std::vector<Job> PlanJobs(const RunConfig& config, const SymmetrySet& symmetries
         job.result.choose = policy.mode;
         job.result.candidate_labels = {"identity"};
         job.result.metric_names = spec.metrics;
+        job.result.start_names = spec.StateNames();
         for (const auto& c : symmetries.CandidatesOf(policy)) job.result.candidate_labels.push_back(c.label);
         job.model = models.at(file).get();
         job.policy = &policy;
         job.fingerprint = Fingerprint(config, policy, symmetries, file, hashes);
         job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
         if (!fresh) {
-          auto previous = ReadJobCsv(job.file, job.fingerprint, spec.metrics);
+          auto previous = ReadJobCsv(job.file, job.fingerprint, spec.metrics, job.result.start_names);
           if (previous && static_cast<int>(previous->episodes.size()) == config.env.episodes) {
             job.result.episodes = std::move(previous->episodes);
             job.done = true;

@@ -21,6 +21,11 @@ struct EpisodeTally {
   bool truncated = false;   // ended by the time limit (not in a terminal state)
   std::vector<double> metrics;  // TaskSpec::metrics, at the episode's end
   bool success = false;         // by the task's definition
+  // The first control step after which Success() held (0: at the start), -1
+  // for never: when the episode would have counted as a success, had it ended
+  // there (widowx_reach: the first step within 50 mm).
+  int first_success_step = -1;
+  std::vector<double> start;    // the state at the start (TaskSpec::state_blocks)
 };
 
 // live[i] != 0: slot i is still in its episode at this step.

@@ -34,9 +34,12 @@ class TaskOptionError : public std::invalid_argument {
 };
 
 // A named run of a task's state vector, e.g. {"q", 5} (what verify reports).
+// `elements` names each entry ("q1" .. "q5"); empty: name1 .. nameN (the name
+// alone for size 1). episodes.csv's start_* columns use these names.
 struct StateBlock {
   std::string name;
   int size = 0;
+  std::vector<std::string> elements;
 };
 
 // A plugin configuration the task ships under a name (e.g. `reflection` for
@@ -67,6 +70,8 @@ struct TaskSpec {
     for (const auto& b : state_blocks) n += b.size;
     return n;
   }
+  // one name per state entry, in order (StateBlock::elements), e.g. "goal_z"
+  std::vector<std::string> StateNames() const;
   // "obs[5] ee-goal z", "action[0] q1 delta"
   std::string ObsName(int i) const;
   std::string ActionName(int i) const;

@@ -26,6 +26,9 @@ struct EpisodeResult {
   std::vector<int> wins;        // steps won per candidate (identity first); empty when the
                                 // policy averages all views (no view chose the action)
   double mean_value_gap = 0.0;  // mean over steps of V(chosen) - V(identity); NaN when averaged
+  int steps = 0;                // control steps taken (fewer than episode_steps if the task ended it)
+  int first_success_step = -1;  // first step after which the task's success held; -1: never
+  std::vector<double> start;    // the state at the start (TaskSpec::StateNames(): goal, joints)
 };
 
 struct JobResult {
@@ -34,6 +37,7 @@ struct JobResult {
   std::string policy;
   std::vector<std::string> candidate_labels;  // identity first
   std::vector<std::string> metric_names;      // the task's TaskSpec::metrics
+  std::vector<std::string> start_names;       // the task's TaskSpec::StateNames()
   std::vector<EpisodeResult> episodes;
   ChooseMode choose = ChooseMode::kValue;  // kAverage*: wins and value gap are not recorded
 };

@@ -16,18 +16,21 @@ namespace symx {
 // One job's episodes as CSV, headed by a fingerprint line so that a rerun
 // reuses the file only if the job is the same.
 std::string JobCsv(const JobResult& job, const std::string& fingerprint);
-// Parses a JobCsv file of a task with these metrics; nullopt if missing,
-// unreadable, another fingerprint or other columns.
+// Parses a JobCsv file of a task with these metrics and start state names;
+// nullopt if missing, unreadable, another fingerprint or other columns.
 std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint,
-                                    const std::vector<std::string>& metric_names);
+                                    const std::vector<std::string>& metric_names,
+                                    const std::vector<std::string>& start_names);
 
 // Job files keep every number exactly (%.17g), so that a resumed run writes
 // the same bytes as an uninterrupted one. Fields are quoted per RFC 4180.
 
 // All episodes: model_set, model, policy, episode, seed, return, the task's
 // metrics (widowx_reach: min_distance, final_distance), success, wins
-// (label:steps|...), mean_value_gap. For the
-// average modes wins and mean_value_gap are empty: every view acted.
+// (label:steps|...), mean_value_gap, steps, first_success_step (empty:
+// never), view_share (label:share|..., wins / steps), then start_<name> per
+// entry of the start state (TaskSpec::StateNames()). For the average modes
+// wins, mean_value_gap and view_share are empty: every view acted.
 std::string EpisodesCsv(const std::vector<JobResult>& jobs);
 
 // Per (model set, policy): the paper's numbers.
