@@ -166,7 +166,7 @@ int main(int argc, char** argv) {
   render->add_option("--policy", render_options.policies, "a policy of the config, one panel each (repeatable)")->required();
   render->add_option("--episode", render_options.episode, "episode index, as in symx run")->check(IntegerIn(0, symx::kMaxEpisodes - 1));
   render->add_option("-o,--output", render_options.output, "OUT.png (film strip), OUT.gif or OUT.mp4")->required();
-  render->add_option("--camera", render_camera, "AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, m; default 200,-35,0.8)");
+  render->add_option("--camera", render_camera, "AZIMUTH,ELEVATION,DISTANCE (degrees, degrees, m; default: the task's camera)");
   render->add_option("--size", render_size, "WxH of one panel (default 320x240)");
   render->add_option("--fps", render_options.fps, "frames per second of .gif/.mp4")->check(IntegerIn(1, 120));
   render->add_option("--every", render_options.every, "film strip: every n-th frame")->check(IntegerIn(1, 1000));

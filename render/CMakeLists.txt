@@ -2,6 +2,11 @@
 # libOSMesa is opened at run time; ffmpeg is spawned. Neither is linked.
 add_library(symx_render STATIC
   src/offscreen.cc
+  src/scene.cc
+  src/scene_widowx.cc
+  src/scene_reacher.cc
+  src/scene_pendulum.cc
+  src/scene_point_mass.cc
   src/episode.cc
   src/caption.cc
   src/film_strip.cc

@@ -173,6 +173,10 @@ symx_add_test(render_test SOURCES render_test.cc LIBS symx_render symx_test_mode
 target_include_directories(render_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(render_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(render_test symx_plugin_reflection symx)
+symx_add_test(render_tasks_test SOURCES render_tasks_test.cc LIBS symx_render symx_test_models)
+target_include_directories(render_tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(render_tasks_test PRIVATE ${SYMX_TEST_DEFINITIONS})
+add_dependencies(render_tasks_test symx_plugin_reflection)
 # the fault corpus (docs/fault_corpus.md) against the built binary; mounts a
 # small tmpfs and a read-only bind mount where permitted (root), else skips those
 add_test(NAME fault_corpus

@@ -6,6 +6,7 @@
 #include <gmock/gmock.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,6 +19,7 @@
 #include "symx/render/episode.h"
 #include "symx/render/offscreen.h"
 #include "symx/render/render_command.h"
+#include "symx/render/scene.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/symmetry_set.h"
 #include "temp_dir.h"
@@ -115,13 +117,17 @@ TEST_F(RenderTest, GoalColourAppearsWhereTheGoalProjects) {
   SymmetryPolicy policy(set.CandidatesOf(config.policies[0]), ChooseMode::kValue, kObsDim, kActDim,
                         kActionLow, kActionHigh);
   policy.set_name("base");
-  const RecordedEpisode episode = RecordEpisode(*model, policy, config.env, 2);
-  OffscreenRenderer renderer(WidowXModel::Load(), 160, 120, CameraSpec{});
+  const std::shared_ptr<const Scene> scene = SceneFor(*config.env.task);
+  const RecordedEpisode episode = RecordEpisode(*model, policy, config.env, 2, *scene);
+  OffscreenRenderer renderer(scene, 160, 120, scene->DefaultCamera());
   Image image{160, 120, std::vector<unsigned char>(160 * 120 * 3)};
   PanelContent panel = PanelOf(episode, 0, false);
   panel.caption_titles.clear();  // no caption over the goal
   renderer.Render(panel, image.rgb.data());
-  const auto goal = renderer.Project(panel.arm.goal);
+  ASSERT_TRUE(episode.frames[0].has_goal);
+  // the state vector's goal (q1..q5, goal xyz) is where the scene puts it
+  for (int k = 0; k < 3; ++k) EXPECT_EQ(episode.frames[0].goal[k], panel.state[kNumJoints + k]);
+  const auto goal = renderer.Project(episode.frames[0].goal);
   ASSERT_GT(goal[0], 0);
   ASSERT_LT(goal[0], 160);
   ASSERT_GT(goal[1], 0);
@@ -142,9 +148,10 @@ TEST_F(RenderTest, GoalColourAppearsWhereTheGoalProjects) {
   EXPECT_NEAR(sx / n, goal[0], 4.0);
   EXPECT_NEAR(sy / n, goal[1], 4.0);
   // moving the goal moves the green: projected elsewhere, rendered elsewhere
-  panel.arm.goal = {0.15, -0.1, 0.3};
+  const std::array<double, 3> moved_goal = {0.15, -0.1, 0.3};
+  std::copy(moved_goal.begin(), moved_goal.end(), panel.state.begin() + kNumJoints);
   renderer.Render(panel, image.rgb.data());
-  const auto moved = renderer.Project(panel.arm.goal);
+  const auto moved = renderer.Project(moved_goal);
   const int px = static_cast<int>(moved[0]), py = static_cast<int>(moved[1]);
   ASSERT_TRUE(px >= 0 && px < 160 && py >= 0 && py < 120);
   EXPECT_TRUE(Greenish(image.rgb.data() + (py * 160 + px) * 3));

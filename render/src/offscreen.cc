@@ -46,7 +46,7 @@ constexpr float kGhostGoalRgba[4] = {0.1f, 0.75f, 0.95f, 0.45f};
 }  // namespace
 
 struct OffscreenRenderer::Impl {
-  std::shared_ptr<const WidowXModel> widowx;
+  std::shared_ptr<const Scene> task_scene;
   mjModel* model = nullptr;  // our copy: offscreen size set to the panel's
   mjData* data = nullptr;
   mjData* ghost = nullptr;
@@ -73,14 +73,9 @@ struct OffscreenRenderer::Impl {
     if (context != nullptr) LoadOsMesa().destroy(context);
   }
 
-  void Pose(mjData* d, const ArmPose& pose) const {
-    for (int j = 0; j < kNumJoints; ++j) d->qpos[widowx->qpos_address()[j]] = pose.q[j];
-    for (int k = 0; k < 3; ++k) d->mocap_pos[3 * widowx->goal_mocap() + k] = pose.goal[k];
-    mj_kinematics(model, d);
-  }
 };
 
-OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const WidowXModel> model, int width, int height,
+OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const Scene> scene, int width, int height,
                                      CameraSpec camera)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
   const OsMesa& api = LoadOsMesa();
@@ -88,7 +83,7 @@ OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const WidowXModel> model, i
     throw RenderError("headless rendering needs libOSMesa.so.8, which is not installed (apt-get install libosmesa6-dev)");
   }
   Impl& s = *impl_;
-  s.widowx = std::move(model);
+  s.task_scene = std::move(scene);
   s.width = width;
   s.height = height;
   s.osmesa_buffer.resize(static_cast<std::size_t>(width) * height * 4);
@@ -98,18 +93,18 @@ OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const WidowXModel> model, i
     throw RenderError("OSMesaMakeCurrent failed for a " + std::to_string(width) + "x" + std::to_string(height) +
                       " buffer");
   }
-  s.model = mj_copyModel(nullptr, s.widowx->model());
+  s.model = mj_copyModel(nullptr, s.task_scene->model());
   s.model->vis.global.offwidth = width;
   s.model->vis.global.offheight = height;
   s.model->vis.quality.shadowsize = 1024;  // a small shadow map: enough at these sizes
-  // the MJCF's one top light leaves the arm dark from the side: a brighter headlight
+  // the MJCFs' top lights (or none) leave the arms dark from the side: a brighter headlight
   for (int k = 0; k < 3; ++k) {
     s.model->vis.headlight.ambient[k] = 0.35f;
     s.model->vis.headlight.diffuse[k] = 0.6f;
   }
   s.data = mj_makeData(s.model);
   s.ghost = mj_makeData(s.model);
-  s.goal_geom = mj_name2id(s.model, mjOBJ_GEOM, "goal");
+  s.goal_geom = s.task_scene->goal_geom();
   mjv_defaultOption(&s.option);
   mjv_defaultScene(&s.scene);
   mjv_makeScene(s.model, &s.scene, kMaxGeoms);
@@ -137,11 +132,12 @@ void OffscreenRenderer::Render(const PanelContent& panel, unsigned char* rgb) {
   Impl& s = *impl_;
   LoadOsMesa().make_current(s.context, s.osmesa_buffer.data(), kGlUnsignedByte, width_, height_);
   mjr_setBuffer(mjFB_OFFSCREEN, &s.gl);
-  s.Pose(s.data, panel.arm);
+  s.task_scene->Pose(panel.state.data(), s.data);
   mjv_updateScene(s.model, s.data, &s.option, nullptr, &s.camera, mjCAT_ALL, &s.scene);
   if (panel.has_ghost) {
-    // the transformed state on a second mjData: only moving geoms (arm links, goal), translucent
-    s.Pose(s.ghost, panel.ghost);
+    // the transformed state on a second mjData: only moving geoms (arm links, goal), translucent.
+    // (Pose runs mj_kinematics with the scene's model; s.model is a copy of it, visual options aside.)
+    s.task_scene->Pose(panel.ghost.data(), s.ghost);
     const int before = s.scene.ngeom;
     mjv_addGeoms(s.model, s.ghost, &s.option, nullptr, mjCAT_DYNAMIC, &s.scene);
     for (int i = before; i < s.scene.ngeom; ++i) {
@@ -151,7 +147,8 @@ void OffscreenRenderer::Render(const PanelContent& panel, unsigned char* rgb) {
       g.segid = -1;
     }
   }
-  const mjtNum trail_size[3] = {0.004, 0.004, 0.004};
+  const double r = s.task_scene->TrailRadius();
+  const mjtNum trail_size[3] = {r, r, r};
   for (const auto& p : panel.trail) {
     if (s.scene.ngeom >= s.scene.maxgeom) break;
     const mjtNum pos[3] = {p[0], p[1], p[2]};

@@ -10,10 +10,10 @@
 #include <map>
 #include <sstream>
 
-#include "symx/envs/widowx_spec.h"
 #include "symx/render/caption.h"
 #include "symx/render/episode.h"
 #include "symx/render/film_strip.h"
+#include "symx/render/scene.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/symmetry_set.h"
 #include "symx/common/text_util.h"
@@ -52,12 +52,14 @@ const PolicyConfig& FindPolicy(const RunConfig& config, const std::string& name)
 
 }  // namespace
 
-bool ParseCamera(const std::string& text, CameraSpec* camera) {
+bool ParseCamera(const std::string& text, std::optional<CameraSpec>* camera) {
   std::vector<double> v;
   if (!ParseDoubles(text, ',', &v) || v.size() != 3 || v[2] <= 0 || v[2] > 100) return false;
-  camera->azimuth = v[0];
-  camera->elevation = v[1];
-  camera->distance = v[2];
+  CameraSpec spec;
+  spec.azimuth = v[0];
+  spec.elevation = v[1];
+  spec.distance = v[2];
+  *camera = spec;
   return true;
 }
 
@@ -107,26 +109,41 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
   }
   std::vector<const PolicyConfig*> policies;
   for (const auto& name : options.policies) policies.push_back(&FindPolicy(config, name));
-  WidowXOptionsOf(config.env);  // the arm renderer only: refuse other tasks before loading anything
+  // the scene first: a task without one is refused before anything is loaded
+  const std::shared_ptr<const Scene> scene = SceneFor(*config.env.task);
+  const TaskSpec& spec = config.env.task->spec();
   const std::string model_file = ResolveModel(config, options.model);
-  const auto model = ActorCriticModel::Load(model_file, kObsDim, kActDim);
-  const SymmetrySet symmetries = SymmetrySet::Load(config, kObsDim, kActDim);
+  const auto model = ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name);
+  const SymmetrySet symmetries = SymmetrySet::Load(config, spec.obs_dim, spec.act_dim);
 
   std::vector<RecordedEpisode> episodes;
   for (const PolicyConfig* p : policies) {
-    SymmetryPolicy policy(symmetries.CandidatesOf(*p), p->mode, kObsDim, kActDim, kActionLow, kActionHigh);
+    SymmetryPolicy policy(symmetries.CandidatesOf(*p), p->mode, spec.obs_dim, spec.act_dim, spec.action_low,
+                          spec.action_high);
     policy.set_name(p->name);
-    episodes.push_back(RecordEpisode(*model, policy, config.env, options.episode));
+    episodes.push_back(RecordEpisode(*model, policy, config.env, options.episode, *scene));
   }
 
-  const auto widowx = WidowXModel::Load(WidowXOptionsOf(config.env).mjcf_path);
-  OffscreenRenderer renderer(widowx, options.width, options.height, options.camera);
+  CameraSpec camera = scene->DefaultCamera();
+  if (options.camera) {
+    camera.azimuth = options.camera->azimuth;
+    camera.elevation = options.camera->elevation;
+    camera.distance = options.camera->distance;
+  }
+  OffscreenRenderer renderer(scene, options.width, options.height, camera);
   const bool show = options.progress && ::isatty(STDERR_FILENO);
-  const int frames = static_cast<int>(episodes[0].frames.size());
+  // an episode that ended early (a terminal state) holds its last frame
+  int frames = 0;
+  for (const auto& e : episodes) frames = std::max(frames, static_cast<int>(e.frames.size()));
   std::vector<std::vector<Image>> panels(episodes.size());
   double seconds = 0;
   for (std::size_t p = 0; p < episodes.size(); ++p) {
+    const int own = static_cast<int>(episodes[p].frames.size());
     for (int t = 0; t < frames; ++t) {
+      if (t >= own) {
+        panels[p].push_back(panels[p].back());
+        continue;
+      }
       Image image;
       image.width = options.width;
       image.height = options.height;

@@ -1,54 +1,36 @@
-// Headless rendering of the WidowX scene with MuJoCo 2.2's own renderer
-// (mjv_updateScene, mjr_render, mjr_readPixels) into an OSMesa context.
-// libOSMesa is opened at run time (dlopen), so symx runs without it and
-// `symx render` says which package is missing. MuJoCo headers stay in the .cc.
+// Headless rendering of a task's scene (scene.h) with MuJoCo 2.2's own
+// renderer (mjv_updateScene, mjr_render, mjr_readPixels) into an OSMesa
+// context. libOSMesa is opened at run time (dlopen), so symx runs without it
+// and `symx render` says which package is missing. MuJoCo headers stay in the .cc.
 #pragma once
 
 #include <array>
 #include <memory>
-#include <stdexcept>
 #include <string>
 #include <vector>
 
-#include "symx/envs/widowx_reach.h"
+#include "symx/render/scene.h"
 
 namespace symx {
 
-class RenderError : public std::runtime_error {
- public:
-  using std::runtime_error::runtime_error;
-};
-
-struct CameraSpec {
-  double azimuth = 200.0;   // degrees (180: looking along -x, at the arm's front)
-  double elevation = -35.0; // degrees (negative: looking down)
-  double distance = 0.8;    // m from the look-at point
-  std::array<double, 3> lookat = {0.05, 0.0, 0.2};
-};
-
-// Joint angles and goal: what the scene shows of one environment state.
-struct ArmPose {
-  std::array<double, kNumJoints> q{};
-  std::array<double, 3> goal{};
-};
-
-// One panel: the arm, the goal, the end effector's trail so far, optionally
-// the translucent ghost (the view the critic preferred) and a caption
-// (mjr_overlay's two columns: titles and values, lines split by '\n').
+// One panel: the task's state (its state vector), the end effector's trail
+// so far, optionally the translucent ghost (the state of the view the critic
+// preferred) and a caption (mjr_overlay's two columns: titles and values,
+// lines split by '\n').
 struct PanelContent {
-  ArmPose arm;
+  std::vector<double> state;
   std::vector<std::array<double, 3>> trail;
   bool has_ghost = false;
-  ArmPose ghost;
+  std::vector<double> ghost;
   std::string caption_titles, caption_values;
 };
 
 class OffscreenRenderer {
  public:
   // Makes the OSMesa context and MuJoCo's scene and offscreen buffer for
-  // width x height panels. Throws RenderError (one line, naming the package
-  // if libOSMesa is missing).
-  OffscreenRenderer(std::shared_ptr<const WidowXModel> model, int width, int height, CameraSpec camera);
+  // width x height panels of `scene`. Throws RenderError (one line, naming
+  // the package if libOSMesa is missing).
+  OffscreenRenderer(std::shared_ptr<const Scene> scene, int width, int height, CameraSpec camera);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;

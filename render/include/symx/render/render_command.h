@@ -3,6 +3,7 @@
 // under each policy, side by side, rendered headless with MuJoCo's renderer.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -17,7 +18,7 @@ struct RenderOptions {
   std::vector<std::string> policies;  // one panel each, left to right
   int episode = 0;
   std::string output;                 // .png (film strip), .gif or .mp4
-  CameraSpec camera;
+  std::optional<CameraSpec> camera;   // azimuth, elevation, distance; empty: the task's default camera
   int width = 320, height = 240;      // one panel
   int fps = 20;
   int every = 10;                     // film strip: every n-th frame
@@ -25,8 +26,9 @@ struct RenderOptions {
   bool progress = true;               // frame counter on stderr when it is a terminal
 };
 
-// "AZ,EL,DIST" (degrees, degrees, metres) and "WxH"; false if malformed
-bool ParseCamera(const std::string& text, CameraSpec* camera);
+// "AZ,EL,DIST" (degrees, degrees, metres; the look-at point stays the
+// task's) and "WxH"; false if malformed
+bool ParseCamera(const std::string& text, std::optional<CameraSpec>* camera);
 bool ParseSize(const std::string& text, int* width, int* height);
 
 // The model file NAME names in `config` (see RenderOptions::model); throws ConfigError.
