@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "symx/models/train_command.h"
+#include "symx/render/landscape.h"
 #include "symx/render/render_command.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
@@ -173,6 +174,18 @@ int main(int argc, char** argv) {
   render->add_flag("--ghost", render_options.ghost, "also draw the winning view's arm and goal, translucent");
   render->add_flag("--no-progress", render_no_progress, "no progress line");
 
+  // symx landscape (render/src/landscape*.cc, docs/render.md)
+  std::string landscape_config;
+  symx::LandscapeOptions landscape_options;
+  double landscape_z = 0;
+  auto* landscape = app.add_subcommand("landscape", "the critic's V(o), V(g.o) and their gap over a grid of goals (heat maps)");
+  landscape->add_option("config", landscape_config, "run config (YAML)")->required();
+  landscape->add_option("--model", landscape_options.model, "SET/NAME of a model in the config (or a .pt file)")->required();
+  landscape->add_option("--symmetry", landscape_options.symmetry, "g: a plugin of the config, a chain a+b, or a one-candidate policy")->required();
+  landscape->add_option("-o,--output", landscape_options.output, "OUT.png (OUT.csv and OUT.json beside it)")->required();
+  landscape->add_option("--grid", landscape_options.grid, "N x N goals (default 41)")->check(IntegerIn(2, 401));
+  auto* landscape_z_option = landscape->add_option("--z", landscape_z, "widowx_reach: the slice's height, m (default: the goal box's middle)");
+
   // symx import sb3 (models/tools/sb3, docs/models.md)
   symx::ImportSb3Options import_options;
   auto* import = app.add_subcommand("import", "convert a model file of another library into symx's model contract");
@@ -192,7 +205,7 @@ int main(int argc, char** argv) {
 
   // the subcommand is the first argument: unknown ones and `help [subcommand]`
   // are answered here, before CLI11 (which says only "A subcommand is required")
-  std::vector<std::string> names = {"run", "verify", "discover", "plugins", "tasks", "train", "render"};  // workflow order
+  std::vector<std::string> names = {"run", "verify", "discover", "plugins", "tasks", "train", "render", "landscape"};  // workflow order
   for (const CLI::App* sub : app.get_subcommands([](const CLI::App*) { return true; })) {
     if (std::find(names.begin(), names.end(), sub->get_name()) == names.end()) names.push_back(sub->get_name());
   }
@@ -313,6 +326,10 @@ int main(int argc, char** argv) {
     }
     render_options.progress = !render_no_progress;
     return symx::RenderCommand(render_config, render_options);
+  }
+  if (*landscape) {
+    if (landscape_z_option->count() > 0) landscape_options.z = landscape_z;
+    return symx::LandscapeCommand(landscape_config, landscape_options);
   }
   return 1;
 }

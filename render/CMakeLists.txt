@@ -11,8 +11,16 @@ add_library(symx_render STATIC
   src/caption.cc
   src/film_strip.cc
   src/encoder.cc
-  src/render_command.cc)
+  src/render_command.cc
+  src/landscape.cc
+  src/landscape_slice.cc
+  src/landscape_command.cc)
 target_include_directories(symx_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_render PUBLIC symx_runtime symx_envs PRIVATE mujoco::mujoco ${CMAKE_DL_LIBS})
 target_compile_options(symx_render PRIVATE ${SYMX_WARNINGS})
 
+
+# symx landscape draws with <prefix>/share/symx/plot_landscape.py (build and install trees alike)
+configure_file(${PROJECT_SOURCE_DIR}/scripts/plot_landscape.py
+  ${CMAKE_BINARY_DIR}/share/symx/plot_landscape.py COPYONLY)
+install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/plot_landscape.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)

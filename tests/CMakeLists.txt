@@ -177,6 +177,11 @@ symx_add_test(render_tasks_test SOURCES render_tasks_test.cc LIBS symx_render sy
 target_include_directories(render_tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(render_tasks_test PRIVATE ${SYMX_TEST_DEFINITIONS})
 add_dependencies(render_tasks_test symx_plugin_reflection)
+# symx landscape: the critic over a grid of goals; the binary runs plot_landscape.py
+symx_add_test(landscape_test SOURCES landscape_test.cc LIBS symx_render symx_test_models)
+target_include_directories(landscape_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(landscape_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(landscape_test symx_plugin_reflection symx)
 # the fault corpus (docs/fault_corpus.md) against the built binary; mounts a
 # small tmpfs and a read-only bind mount where permitted (root), else skips those
 add_test(NAME fault_corpus
