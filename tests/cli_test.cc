@@ -32,10 +32,10 @@ void ExpectUsage(const std::string& args, const std::string& line) {
 }
 
 TEST(Cli, UnknownSubcommandNamesItAndTheKnownOnes) {
-  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, discover, plugins, tasks, train, render, import, compare) (see symx --help)");
-  ExpectUsage("", "symx: a subcommand is required (have: run, verify, discover, plugins, tasks, train, render, import, compare) (see symx --help)");
+  ExpectUsage("frobnicate", "symx: unknown subcommand 'frobnicate' (have: run, verify, discover, plugins, tasks, train, render, landscape, import, compare) (see symx --help)");
+  ExpectUsage("", "symx: a subcommand is required (have: run, verify, discover, plugins, tasks, train, render, landscape, import, compare) (see symx --help)");
   ExpectUsage("help frobnicate",
-              "symx: unknown subcommand 'frobnicate' (have: run, verify, discover, plugins, tasks, train, render, import, compare) (see symx --help)");
+              "symx: unknown subcommand 'frobnicate' (have: run, verify, discover, plugins, tasks, train, render, landscape, import, compare) (see symx --help)");
 }
 
 TEST(Cli, HelpPrintsHelp) {
