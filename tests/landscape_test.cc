@@ -203,6 +203,8 @@ TEST_F(LandscapeTest, BadInputIsOneLineAndNoFile) {
       {base + "--model a2c_seed000 --symmetry reflect -o " + dir_ + "/x.jpg", 1, "expected an output ending in .png"},
       {base + "--model a2c_seed000 --symmetry reflect -o " + dir_ + "/no/x.png", 1, "does not exist"},
       {base + "--model a2c_seed000 --symmetry reflect --grid 1 -o " + out, 2, "--grid"},
+      // 2 x 2 goals: the disk's bounding box's corners, all outside the disk
+      {base + "--model a2c_seed000 --symmetry reflect --grid 2 -o " + out, 1, "--grid 2: no goal of the grid lies in reacher's goal set"},
       {"landscape " + pendulum + " --model a2c_seed000 --symmetry g -o " + out, 1, "task 'pendulum' has no goal to sweep"},
   };
   for (const Case& c : cases) {

@@ -89,6 +89,7 @@ Landscape ComputeLandscape(const ActorCriticModel& model, const Candidate& g, co
   view = obs;
   std::vector<float> next(view.size());
   for (const SymmetryTransform* t : g.chain) {
+    if (rows == 0) break;
     t->TransformObs(view.data(), next.data(), rows);
     view.swap(next);
   }

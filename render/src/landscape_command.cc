@@ -1,4 +1,4 @@
-#include <chrono>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -98,6 +98,10 @@ int LandscapeCommand(const std::string& config_path, const LandscapeOptions& opt
     const Candidate g = ResolveSymmetry(config, symmetries, options.symmetry);
     const Landscape landscape = ComputeLandscape(*model, g, task, slice, options.grid);
     const Summary summary = Summarise(landscape);
+    if (summary.inside == 0) {
+      throw ConfigError("--grid " + std::to_string(options.grid) + ": no goal of the grid lies in " + spec.name +
+                        "'s goal set (" + slice.fixed + "); take a larger --grid");
+    }
 
     const fs::path png(options.output);
     fs::path csv = png, json = png;
