@@ -15,6 +15,6 @@ add_library(symx_common STATIC
   src/progress_line.cc
   src/share_script.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_common PUBLIC yaml-cpp Threads::Threads)
+target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads)  # fmt: config_schema.h
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
 #include "symx/common/paths.h"
 #include "temp_dir.h"
@@ -332,6 +333,18 @@ TEST_F(RunConfigTest, GlobCharactersInFileNames) {
   const RunConfig again = LoadRunConfig(dir_ + "/resolved.yaml");
   EXPECT_EQ(again.model_sets[0].files, c.model_sets[0].files);
   EXPECT_EQ(GlobEscape("/m/we*rd?[1]\\.pt"), "/m/we\\*rd\\?\\[1\\]\\\\.pt");
+}
+
+// One description per field (runtime/src/run_schema.h) drives the reader,
+// the resolved config, the fingerprint and this table.
+TEST(RunSchema, DocsHoldTheTableItPrints) {
+  const std::string table = RunSchemaTables();
+  EXPECT_THAT(table, HasSubstr("| `env.episodes` | `100` | at least 1 episode (at most 1000000 per job) |"));
+  EXPECT_THAT(table, HasSubstr("| `statistics.confidence` | `0.95` | a confidence level between 0 and 1"));
+  std::ifstream in(std::string(SYMX_SOURCE_DIR) + "/docs/configs.md");
+  std::stringstream docs;
+  docs << in.rdbuf();
+  EXPECT_THAT(docs.str(), HasSubstr(table));
 }
 
 }  // namespace

@@ -28,6 +28,7 @@
 #include "symx/common/text_util.h"
 #include "symx/common/worker_pool.h"
 #include "hyperparameters.h"
+#include "train_schema.h"
 #include "train_config.h"
 #include "train_log.h"
 #include "train_sidecar.h"
@@ -270,10 +271,11 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
 }
 
 int PrintTrainSchema() {
-  A2CHyperParams defaults;
-  SchemaTable table("hyperparameters.");
-  VisitHyperParams(table, defaults);
-  std::cout << SchemaTable::Header() << table.rows();
+  TrainConfig defaults;
+  SchemaTable top, hyperparameters("hyperparameters.");
+  VisitTrainFields(top, defaults);
+  VisitHyperParams(hyperparameters, defaults.hp);
+  std::cout << SchemaTable::Header() << top.rows() << hyperparameters.rows();
   return 0;
 }
 

@@ -10,29 +10,25 @@
 #include "symx/runtime/task_config.h"
 #include "symx/common/yaml_reader.h"
 #include "hyperparameters.h"
+#include "train_schema.h"
 
 namespace fs = std::filesystem;
 
 namespace symx {
 namespace {
 
-// beside `task:` and the task's own keys
-const std::vector<std::string> kRootKeys = {"seeds",  "steps",         "ensemble",  "threads",
-                                            "output", "log",           "eval_episodes",
-                                            "overwrite", "hyperparameters", "figures"};
+// beside `task:` and the task's own keys: the sections, then the schema's fields
+std::vector<std::string> RootKeys() {
+  SchemaKeys keys;
+  TrainConfig scratch;
+  VisitTrainFields(keys, scratch);
+  std::vector<std::string> out = {"seeds", "output", "hyperparameters"};
+  out.insert(out.end(), keys.keys.begin(), keys.keys.end());
+  return out;
+}
 
 // environments one ensemble may step at once (models x n_envs, models x eval_episodes)
 constexpr int64_t kMaxEnsembleSlots = 1000000;
-
-template <typename T>
-T GetChecked(const YamlMap& map, const std::string& key, T fallback, T low, T high,
-             const char* what) {
-  auto v = map.Find(key);
-  if (!v) return fallback;
-  const T x = v->As<T>();
-  if (!(x >= low && x <= high)) v->Fail(fmt::format("expected {}, got {}", what, x));
-  return x;
-}
 
 // `seeds`: {first, count} or a list of distinct seeds
 std::vector<uint64_t> ParseSeeds(const YamlValue& seeds) {
@@ -115,19 +111,12 @@ TrainConfig ParseConfig(const std::string& path) {
   const YamlDocument doc = YamlDocument::Load(path);
   const YamlValue root = doc.root();
   if (!root.IsMap()) root.Fail("expected a map of training settings");
-  const YamlMap map(root, TaskSectionKeys(root, kRootKeys));
+  const YamlMap map(root, TaskSectionKeys(root, RootKeys()));
   map.Child("task");  // required here: a model is trained for one named task
   c.task = ReadTaskSection(map);
   c.seeds = ParseSeeds(map.Child("seeds"));
-  c.steps = GetChecked<int64_t>(map, "steps", 3000000, 1, int64_t{1} << 40,
-                                "a positive number of environment steps per model");
-  c.ensemble = GetChecked<int>(map, "ensemble", 50, 1, 10000, "a positive ensemble size");
-  c.threads = GetChecked<int>(map, "threads", 2, 1, 256, "a thread count from 1 to 256");
-  c.log = map.Get<bool>("log", true);
-  c.figures = map.Get<bool>("figures", true);
-  c.overwrite = map.Get<bool>("overwrite", false);
-  c.eval_episodes = GetChecked<int>(map, "eval_episodes", 100, 0, 100000,
-                                    "a number of evaluation episodes >= 0");
+  SchemaReader reader(map);
+  VisitTrainFields(reader, c);
   c.output = ParseOutput(map.Child("output"), path);
   if (auto hv = map.Find("hyperparameters")) ParseHyperparameters(*hv, c.hp);
   CheckEnsembleSlots(map, c);

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "run_schema.h"
 #include "symx/common/paths.h"
 #include "symx/runtime/task_config.h"
 
@@ -61,21 +62,29 @@ std::string SafeName(const YamlValue& where, const std::string& name, const char
   return name;
 }
 
+// the keys of a schema (config_schema.h), after `first`
+template <typename T, typename Visit>
+std::vector<std::string> KeysOf(Visit visit, std::vector<std::string> first = {}) {
+  SchemaKeys keys;
+  T scratch;
+  visit(keys, scratch);
+  first.insert(first.end(), keys.keys.begin(), keys.keys.end());
+  return first;
+}
+
 EnvConfig ReadEnv(const YamlValue& value) {
-  YamlMap m(value, TaskSectionKeys(value, {"episodes", "seed", "batch"}));
+  const auto visit = [](auto& a, EnvConfig& e) { VisitEnvFields(a, e); };
+  YamlMap m(value, TaskSectionKeys(value, KeysOf<EnvConfig>(visit)));
   EnvConfig env;
   env.task = ReadTaskSection(m);
-  env.episodes = m.Get<int>("episodes", 100);
-  if (env.episodes < 1) m.Child("episodes").Fail("expected at least 1 episode");
+  SchemaReader reader(m);
+  VisitEnvFields(reader, env);
   if (env.episodes > kMaxEpisodes) {
     m.Child("episodes").Fail(std::to_string(env.episodes) + " episodes per job would need about " +
                              Bytes(static_cast<double>(env.episodes) * kBytesPerEpisode) +
                              " to hold their results (limit " + std::to_string(kMaxEpisodes) +
                              " per job; spread the episodes over several runs or seeds)");
   }
-  env.seed = m.Get<uint64_t>("seed", 0);
-  env.batch = m.Get<int>("batch", 0);
-  if (env.batch < 0) m.Child("batch").Fail("expected 0 (all episodes at once) or a positive batch size");
   const int at_once = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;
   if (at_once > kMaxBatch) {
     const std::string need = Bytes(static_cast<double>(at_once) * kBytesPerBatchSlot);
@@ -249,19 +258,20 @@ void CheckJobFileNames(const RunConfig& c, const YamlMap& top) {
 
 // statistics: {resamples, seed, confidence}: how the summary's intervals are drawn
 stats::BootstrapOptions ReadStatistics(const YamlValue& value) {
-  YamlMap m(value, {"resamples", "seed", "confidence"});
+  const auto visit = [](auto& a, stats::BootstrapOptions& o) { VisitStatisticsFields(a, o); };
+  YamlMap m(value, KeysOf<stats::BootstrapOptions>(visit));
   stats::BootstrapOptions o;
-  o.resamples = m.Get<int>("resamples", 2000);
-  if (o.resamples < 1 || o.resamples > kMaxResamples) {
-    m.Child("resamples").Fail("expected 1 to " + std::to_string(kMaxResamples) + " bootstrap resamples, got " +
-                              std::to_string(o.resamples));
-  }
-  o.seed = m.Get<uint64_t>("seed", 0);
-  o.confidence = m.Get<double>("confidence", 0.95);
-  if (!(o.confidence > 0 && o.confidence < 1)) {
-    m.Child("confidence").Fail("expected a confidence level between 0 and 1 (e.g. 0.95)");
-  }
+  SchemaReader reader(m);
+  VisitStatisticsFields(reader, o);
   return o;
+}
+
+// the top level's keys: the sections, then the schema's fields
+std::vector<std::string> TopKeys() {
+  const auto visit = [](auto& a, RunConfig& c) { VisitRunFields(a, c); };
+  return KeysOf<RunConfig>(visit, {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
+                                   "statistics",
+                                   "verify", "discover"});  // read by verify_setup.cc and discover_command.cc
 }
 
 }  // namespace
@@ -271,9 +281,7 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
   RunConfig c;
   c.file = file;
   c.dir = dir;
-  YamlMap top(doc.root(), {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
-                           "threads", "figures", "statistics",
-                           "verify", "discover"});  // read by verify_setup.cc and discover_command.cc
+  YamlMap top(doc.root(), TopKeys());
   const bool run = use == ConfigUse::kRun;
   if (run || top.Has("env")) c.env = ReadEnv(top.Child("env"));
   if (run || top.Has("models")) c.model_sets = ReadModels(top.Child("models"), c.dir);
@@ -310,12 +318,8 @@ RunConfig ReadRunConfig(const YamlDocument& doc, const std::string& file, const 
     const std::string problem = OutputFolderProblem(output.As<std::string>(), c.output, c.dir);
     if (!problem.empty()) output.Fail(problem);
   }
-  c.threads = top.Get<int>("threads", 2);
-  if (c.threads < 1 || c.threads > kMaxThreads) {
-    top.Child("threads").Fail("expected 1 to " + std::to_string(kMaxThreads) + " worker threads, got " +
-                              std::to_string(c.threads));
-  }
-  c.figures = top.Get<bool>("figures", true);
+  SchemaReader reader(top);
+  VisitRunFields(reader, c);
   if (auto statistics = top.Find("statistics")) c.statistics = ReadStatistics(*statistics);
   CheckJobFileNames(c, top);
   return c;
@@ -347,9 +351,9 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   out << YAML::Key << "env" << YAML::Value << YAML::BeginMap;
   out << YAML::Key << "task" << YAML::Value << c.env.task->spec().name;
   EmitTaskOptions(out, *c.env.task);
-  out << YAML::Key << "episodes" << YAML::Value << c.env.episodes;
-  out << YAML::Key << "seed" << YAML::Value << c.env.seed;
-  out << YAML::Key << "batch" << YAML::Value << c.env.batch;
+  RunConfig copy = c;  // the archives take the fields by reference
+  SchemaYamlWriter fields(out);
+  VisitEnvFields(fields, copy.env);
   out << YAML::EndMap;
   out << YAML::Key << "models" << YAML::Value << YAML::BeginMap;
   for (const auto& s : c.model_sets) {
@@ -390,13 +394,25 @@ std::string ResolvedConfigYaml(const RunConfig& c) {
   out << YAML::EndMap;
   out << YAML::Key << "baseline" << YAML::Value << c.baseline;
   out << YAML::Key << "output" << YAML::Value << c.output;
-  out << YAML::Key << "threads" << YAML::Value << c.threads;
-  out << YAML::Key << "figures" << YAML::Value << c.figures;
-  out << YAML::Key << "statistics" << YAML::Value << YAML::BeginMap << YAML::Key << "resamples" << YAML::Value
-      << c.statistics.resamples << YAML::Key << "seed" << YAML::Value << c.statistics.seed << YAML::Key
-      << "confidence" << YAML::Value << YAML::DoublePrecision(15) << c.statistics.confidence << YAML::EndMap;
+  VisitRunFields(fields, copy);
+  out << YAML::Key << "statistics" << YAML::Value << YAML::BeginMap;
+  VisitStatisticsFields(fields, copy.statistics);
+  out << YAML::EndMap;
   out << YAML::EndMap;
   return std::string(out.c_str()) + "\n";
+}
+
+}  // namespace symx
+
+namespace symx {
+
+std::string RunSchemaTables() {
+  RunConfig defaults;
+  SchemaTable env("env."), top, statistics("statistics.");
+  VisitEnvFields(env, defaults.env);
+  VisitRunFields(top, defaults);
+  VisitStatisticsFields(statistics, defaults.statistics);
+  return SchemaTable::Header() + env.rows() + top.rows() + statistics.rows();
 }
 
 }  // namespace symx

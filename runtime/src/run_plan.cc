@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <set>
 
+#include "run_schema.h"
 #include "symx/runtime/results.h"
 #include "symx/common/sha256.h"
 
@@ -29,16 +30,17 @@ class FileHashes {
 // can change a number, and the contents of the model and plugin files.
 // kResultsVersion changes whenever the engine's results for the same inputs
 // would, or the job file format does.
-constexpr const char* kResultsVersion = "symx-results-3";
+constexpr const char* kResultsVersion = "symx-results-4";
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
                         const std::string& model_file, FileHashes& hashes) {
-  const EnvConfig& env = config.env;
-  const int batch = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;  // as evaluated
+  EnvConfig env = config.env;
+  env.batch = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;  // as evaluated
   std::string text = std::string(kResultsVersion) + "|task=" + env.task->spec().name;
   for (const auto& [key, value] : env.task->Options()) text += "|" + key + "=" + value;  // exact text
-  text += "|steps=" + std::to_string(env.task->spec().episode_steps) +
-          "|episodes=" + std::to_string(env.episodes) + "|seed=" + std::to_string(env.seed) +
-          "|batch=" + std::to_string(batch) + "|choose=" + ChooseModeName(policy.mode);
+  SchemaFingerprint fields;  // episodes, seed, batch (run_schema.h)
+  VisitEnvFields(fields, env);
+  text += "|steps=" + std::to_string(env.task->spec().episode_steps) + fields.text +
+          "|choose=" + ChooseModeName(policy.mode);
   for (const auto& chain : policy.candidates) {
     text += "|[";
     for (const auto& name : chain) {

@@ -11,7 +11,9 @@
 //
 // and each archive below walks it: SchemaKeys (the accepted keys, for YamlMap),
 // SchemaReader (strict YAML: type, range, file:line and path in every error),
-// SchemaJsonWriter (a JSON object in schema order, values as fmt's "{}") and
+// SchemaJsonWriter (a JSON object in schema order, values as fmt's "{}"),
+// SchemaYamlWriter (the same into a YAML map: resolved configs),
+// SchemaFingerprint ("|key=value" in schema order: job fingerprints) and
 // SchemaTable (the Markdown table of docs: key, default, accepted values, meaning).
 #pragma once
 
@@ -19,6 +21,7 @@
 
 #include <functional>
 #include <string>
+#include <type_traits>
 #include <utility>
 #include <vector>
 
@@ -34,7 +37,15 @@ struct Within {
   const char* expected;
   bool Accepts(const T& x) const { return x >= low && x <= high; }
 };
-// any value of the field's type (bool)
+// (low, high), both excluded: "a confidence level between 0 and 1"
+template <typename T>
+struct Between {
+  Between(T lo, T hi, const char* words) : low(lo), high(hi), expected(words) {}
+  T low, high;
+  const char* expected;
+  bool Accepts(const T& x) const { return x > low && x < high; }
+};
+// any value of the field's type (bool, a seed); `expected` words it for docs
 struct AnyValue {
   const char* expected = nullptr;
   template <typename T>
@@ -93,6 +104,37 @@ class SchemaJsonWriter {
     body_ += (body_.empty() ? "\"" : ", \"") + key + "\": " + json;
   }
   std::string body_;
+};
+
+// Fields into the open map of a YAML::Emitter: numbers as fmt's "{}" (the
+// shortest text that reads back to the same value), so a resolved config
+// reads back to the same config.
+class SchemaYamlWriter {
+ public:
+  explicit SchemaYamlWriter(YAML::Emitter& out) : out_(out) {}
+  template <typename T, typename Check>
+  void Field(const std::string& key, T& value, const Check&, const char*, const JsonAs<T>* = nullptr) {
+    if constexpr (std::is_floating_point_v<T>) {
+      out_ << YAML::Key << key << YAML::Value << fmt::format("{}", value);
+    } else {
+      out_ << YAML::Key << key << YAML::Value << value;
+    }
+  }
+  void Constant(const std::string&, const std::string&, const char*) {}
+
+ private:
+  YAML::Emitter& out_;
+};
+
+// "|key=value" per field, in schema order: what a job fingerprint hashes
+class SchemaFingerprint {
+ public:
+  template <typename T, typename Check>
+  void Field(const std::string& key, T& value, const Check&, const char*, const JsonAs<T>* = nullptr) {
+    text += "|" + key + "=" + fmt::format("{}", value);
+  }
+  void Constant(const std::string&, const std::string&, const char*) {}
+  std::string text;
 };
 
 // | `key` | default | accepted | meaning |, for the fields only (constants are not keys)

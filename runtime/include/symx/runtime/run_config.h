@@ -91,4 +91,9 @@ std::string OutputFolderProblem(const std::string& given, const std::string& res
 // The resolved config (absolute paths, expanded model lists) as YAML.
 std::string ResolvedConfigYaml(const RunConfig& config);
 
+// The Markdown table of the run config's scalar keys (`env.episodes`,
+// `threads`, `statistics.seed`, ...): key, default, accepted values, meaning.
+// docs/configs.md holds it (a test checks).
+std::string RunSchemaTables();
+
 }  // namespace symx
