@@ -40,7 +40,17 @@ std::string GlobEscape(const std::string& path) {
   return out;
 }
 
+namespace {
+std::string& ExecutableDirOverride() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void SetExecutableDir(const std::string& dir) { ExecutableDirOverride() = dir; }
+
 std::string ExecutableDir() {
+  if (!ExecutableDirOverride().empty()) return ExecutableDirOverride();
   std::error_code ec;
   const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
   return ec ? std::string() : exe.parent_path().string();

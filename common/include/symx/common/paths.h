@@ -20,5 +20,9 @@ std::string GlobEscape(const std::string& path);
 // The folder of the running executable (empty if unknown): plugins and the
 // figure script are found relative to it in the build and install trees.
 std::string ExecutableDir();
+// Makes ExecutableDir() return `dir` (a library loaded into another program,
+// e.g. the Python module, names the bin folder of its own tree). Call once,
+// before any other thread uses ExecutableDir().
+void SetExecutableDir(const std::string& dir);
 
 }  // namespace symx
