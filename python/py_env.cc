@@ -46,9 +46,10 @@ class PyEnv {
     return py::make_tuple(Observations(), Infos({}));
   }
 
-  py::tuple Step(const py::array& given) {
+  py::tuple Step(const py::object& given) {
     Guard guard(this);
     const auto a = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(given);
+    if (!a) PyErr_Clear();
     if (!a || a.ndim() != 2 || a.shape(0) != n_ || a.shape(1) != spec_.act_dim) {
       std::string shape;
       for (py::ssize_t i = 0; a && i < a.ndim(); ++i) shape += (i ? ", " : "") + std::to_string(a.shape(i));

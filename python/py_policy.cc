@@ -73,8 +73,8 @@ PyPolicy::PyPolicy(const RunConfig& config, const PolicyConfig& policy, const st
   symmetries_ = std::make_unique<SymmetrySet>(SymmetrySet::Load(config_, spec.obs_dim, spec.act_dim));
   model_ = ActorCriticModel::Load(model_path, spec.obs_dim, spec.act_dim, spec.name);
   if (policy_.mode == ChooseMode::kQ && !model_->has_q()) {
-    throw ConfigError(config_.file + ": policies." + policy_.name + ": model " + model_path +
-                      " has no q(obs, act) method; choose: q needs one");
+    throw ConfigError(WithoutLine(config_.file + ": policies." + policy_.name + ": model " + model_path +
+                                  " has no q(obs, act) method; choose: q needs one", kArgsName));
   }
   std::unique_ptr<Worker> first = Acquire();
   for (const auto& c : first->policy->candidates()) labels_.push_back(c.label);
@@ -177,10 +177,11 @@ void PyPolicy::Release(std::unique_ptr<Worker> w) {
   idle_.push_back(std::move(w));
 }
 
-py::object PyPolicy::Act(const py::array& given, bool info) {
+py::object PyPolicy::Act(const py::object& given, bool info) {
   const TaskSpec& spec = config_.env.task->spec();
   // C-contiguous float32 as given (no copy); anything else converted once
   const auto obs = py::array_t<float, py::array::c_style | py::array::forcecast>::ensure(given);
+  if (!obs) PyErr_Clear();
   if (!obs) Raise("ConfigError", "act: obs: expected a float32 array [B, " + std::to_string(spec.obs_dim) + "]");
   const bool single = obs.ndim() == 1;
   if ((obs.ndim() != 1 && obs.ndim() != 2) || obs.shape(obs.ndim() - 1) != spec.obs_dim) {
@@ -236,6 +237,12 @@ py::object PyPolicy::Act(const py::array& given, bool info) {
   return py::make_tuple(actions, d);
 }
 
+std::vector<std::string> PyPolicy::plugin_files() const {
+  std::vector<std::string> out;
+  for (const auto& t : symmetries_->transforms()) out.push_back(t->library().path());
+  return out;
+}
+
 const TaskSpec& PyPolicy::spec() const { return config_.env.task->spec(); }
 const std::string& PyPolicy::model_path() const { return model_->path(); }
 const char* PyPolicy::choose() const { return ChooseModeName(policy_.mode); }
@@ -264,6 +271,8 @@ Policy.from_config(path, policy="reflection", model=None)
       .def("__call__", &PyPolicy::Act, py::arg("obs"), py::arg("info") = false)
       .def_property_readonly("candidates", [](const PyPolicy& p) { return p.labels(); },
                              "the views, identity first; info['view'] indexes them")
+      .def_property_readonly("plugin_files", [](const PyPolicy& p) { return p.plugin_files(); },
+                             "the plugin library of each declared plugin, as opened")
       .def_property_readonly("choose", &PyPolicy::choose)
       .def_property_readonly("name", [](const PyPolicy& p) { return p.name(); })
       .def_property_readonly("task", [](const PyPolicy& p) { return p.spec().name; })

@@ -32,12 +32,13 @@ class PyPolicy {
                                               const py::object& model);
   ~PyPolicy();
 
-  py::object Act(const py::array& obs, bool info);
+  py::object Act(const py::object& obs, bool info);
   const TaskSpec& spec() const;
   const std::vector<std::string>& labels() const { return labels_; }
   const std::string& name() const { return policy_.name; }
   const std::string& model_path() const;
   const char* choose() const;
+  std::vector<std::string> plugin_files() const;
 
  private:
   struct Worker;

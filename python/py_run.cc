@@ -109,12 +109,15 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
   if (!out.is_none()) o.output = PathText(out);
   int status = 0;
   std::string err, summary_path;
+  bool bad_config = false;
   {
     py::gil_scoped_release release;
     // where the summary will be (the command reads the config again and reports any error itself)
     try {
       summary_path = o.output.empty() ? LoadRunConfig(config).output : fs::absolute(o.output).lexically_normal().string();
       summary_path = (fs::path(summary_path) / "summary.json").string();
+    } catch (const ConfigError&) {
+      bad_config = true;  // the command reports it; raised as symx.ConfigError
     } catch (const std::exception&) {
     }
     Capture capture_err(2, false);
@@ -124,7 +127,7 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
     err = capture_err.Finish(status == 0);
   }
   if (status == kExitInterrupted) Raise("Interrupted", FailureLine(err, "run"));
-  if (status != 0) Raise("Error", FailureLine(err, "run"));
+  if (status != 0) Raise(bad_config ? "ConfigError" : "Error", FailureLine(err, "run"));
   py::object json = py::module_::import("json");
   py::object builtins = py::module_::import("builtins");
   py::object file = builtins.attr("open")(summary_path, "r", py::arg("encoding") = "utf-8");
@@ -152,15 +155,22 @@ py::object Verify(const py::object& config_path, const std::optional<std::string
   if (!model.is_none()) o.model = PathText(model);
   int status = 0;
   std::string out, err;
+  bool bad_config = false;
   {
     py::gil_scoped_release release;
+    try {
+      LoadRunConfig(config, ConfigUse::kPluginsOnly);
+    } catch (const ConfigError&) {
+      bad_config = true;  // the command reports it; raised as symx.ConfigError
+    } catch (const std::exception&) {
+    }
     Capture capture_err(2, false);
     Capture capture_out(1, true);
     status = VerifyCommand(config, plugin.value_or(""), o);
     out = capture_out.Finish(false);
     err = capture_err.Finish(status == 0 || status == kExitNotASymmetry);
   }
-  if (status != 0 && status != kExitNotASymmetry) Raise("Error", FailureLine(err, "verify"));
+  if (status != 0 && status != kExitNotASymmetry) Raise(bad_config ? "ConfigError" : "Error", FailureLine(err, "verify"));
   return py::module_::import("json").attr("loads")(out);
 }
 

@@ -4,6 +4,9 @@
 
 #include <pybind11/numpy.h>
 
+#include <initializer_list>
+#include <utility>
+
 #include "py_common.h"
 
 namespace symx::python {
@@ -45,9 +48,23 @@ void Emit(YAML::Emitter& out, const py::handle& v, const std::string& where) {
 
 // "symx.Policy:1: plugins[0].library: ..." -> "symx.Policy: plugins[0].library: ..."
 std::string WithoutLine(std::string message, const std::string& name) {
-  const std::string prefix = name + ":1: ";
-  if (message.rfind(prefix, 0) == 0) message = name + ": " + message.substr(prefix.size());
-  return message;
+  std::string rest;
+  if (message.rfind(name + ":1: ", 0) == 0) {
+    rest = message.substr(name.size() + 4);
+  } else if (message.rfind(name + ": ", 0) == 0) {
+    rest = message.substr(name.size() + 2);
+  } else {
+    return message;
+  }
+  // the arguments' names, not those of the config built from them
+  for (const auto& [from, to] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"policies.python.", ""}, {"policies.python: ", ""}, {"env.task:", "task:"}, {"env.", "task_options."}}) {
+    if (rest.rfind(from, 0) == 0) {
+      rest = to + rest.substr(std::string(from).size());
+      break;
+    }
+  }
+  return name + ": " + rest;
 }
 
 }  // namespace symx::python

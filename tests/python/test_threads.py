@@ -1,0 +1,70 @@
+# Several Python threads calling one symx.Policy: each call gets its own plugin
+# instances and scratch buffers, the model is shared as in symx run; the GIL is
+# released, so the results are those of the same calls made one after another.
+import threading
+
+import numpy as np
+
+import symx
+from conftest import MODEL
+
+
+def test_threads_share_one_policy():
+    policy = symx.Policy(MODEL, plugins=[{"name": "reflect_y", "preset": "reflection"},
+                                         {"name": "rotate_base", "preset": "rotation"}],
+                         candidates=["reflect_y", "rotate_base", ["rotate_base", "reflect_y"]])
+    env = symx.make_env("widowx_reach", 64, start="random_base")
+    batches = []
+    obs, _ = env.reset(seed=3)
+    for _ in range(16):
+        batches.append(obs)
+        obs, *_ = env.step(policy.act(obs))
+    want = [policy.act(b, info=True) for b in batches]
+    errors, results = [], {}
+
+    def worker(k):
+        try:
+            for rep in range(5):
+                for j in range(len(batches)):
+                    j = (j + k) % len(batches)  # the threads work on different batches at once
+                    results[(k, rep, j)] = policy.act(batches[j], info=True)
+        except Exception as e:  # noqa: BLE001 (reported below)
+            errors.append(e)
+
+    threads = [threading.Thread(target=worker, args=(k,)) for k in range(4)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    assert len(results) == 4 * 5 * len(batches)
+    for (k, rep, j), (actions, info) in results.items():
+        assert np.array_equal(actions, want[j][0])
+        assert np.array_equal(info["view"], want[j][1]["view"])
+        assert np.array_equal(info["value_gap"], want[j][1]["value_gap"])
+
+
+def test_threads_overlap():
+    # the GIL is released while a call computes: two threads' calls run at once
+    policy = symx.Policy(MODEL)
+    obs = np.zeros((20000, 15), np.float32)
+    import time
+    start = time.perf_counter()
+    policy.act(obs)
+    one = time.perf_counter() - start
+    ticks = []
+    stop = threading.Event()
+
+    def ticker():
+        while not stop.is_set():
+            ticks.append(time.perf_counter())
+            time.sleep(0.001)
+
+    t = threading.Thread(target=ticker)
+    t.start()
+    policy.act(obs)
+    policy.act(obs)
+    stop.set()
+    t.join()
+    # the ticker kept running while act computed (held GIL: about 2 ticks)
+    assert len(ticks) >= 6, (len(ticks), one)
