@@ -13,6 +13,7 @@ packages=(
   libcli11-dev libspdlog-dev libfmt-dev
   libosmesa6-dev ffmpeg               # symx render: MuJoCo offscreen into OSMesa (dlopened), video encoding
   python3-torch python3-numpy python3-matplotlib
+  pybind11-dev python3-pybind11 python3-pytest   # the symx Python module (python/) and its tests
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
 )
 

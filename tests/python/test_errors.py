@@ -133,3 +133,21 @@ def test_verify(tmp_path):
     assert str(e.value) == first_line(err, "verify")
     with pytest.raises(symx.ConfigError, match=r"cannot open"):
         symx.verify(tmp_path / "missing.yaml")
+
+
+def test_interrupted_run_raises(tmp_path):
+    # SIGINT during symx.run stops it as in the CLI (exit 130 there): symx.Interrupted, resume command in the line
+    import subprocess
+    import sys
+    config = write_config(tmp_path, episodes=3000)
+    script = ("import os, signal, threading, symx\n"
+              "threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT)).start()\n"
+              "try:\n"
+              f"    symx.run({str(config)!r}, quiet=True)\n"
+              "    print('finished')\n"
+              "except symx.Interrupted as e:\n"
+              "    print('Interrupted:', e)\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith("Interrupted: interrupted; "), done.stdout
+    assert "resume with: symx run" in done.stdout
