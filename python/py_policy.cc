@@ -97,6 +97,9 @@ std::unique_ptr<PyPolicy> PyPolicy::FromArgs(const py::object& model, const py::
     for (const auto& kv : task_options.cast<py::dict>()) {
       const std::string key = py::str(kv.first).cast<std::string>();
       if (key == "task") Raise("ConfigError", std::string(kArgsName) + ": task_options: give the task as task=");
+      if (key == "episodes" || key == "seed" || key == "batch") {
+        Raise("ConfigError", std::string(kArgsName) + ": task_options: '" + key + "' is not a task option (the env's reset and batch decide it)");
+      }
       out << YAML::Key << key << YAML::Value;
       Emit(out, kv.second, "task_options." + key);
     }

@@ -58,7 +58,8 @@ std::string WithoutLine(std::string message, const std::string& name) {
   }
   // the arguments' names, not those of the config built from them
   for (const auto& [from, to] : std::initializer_list<std::pair<const char*, const char*>>{
-           {"policies.python.", ""}, {"policies.python: ", ""}, {"env.task:", "task:"}, {"env.", "task_options."}}) {
+           {"policies.python.", ""}, {"policies.python: ", ""}, {"env.task:", "task:"}, {"env.", "task_options."},
+           {"env: ", "task_options: "}}) {
     if (rest.rfind(from, 0) == 0) {
       rest = to + rest.substr(std::string(from).size());
       break;

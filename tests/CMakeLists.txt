@@ -200,7 +200,7 @@ add_dependencies(sb3_import_test symx)
 # the symx Python module (python/, docs/python.md) under Debian's pytest; not
 # built in the sanitizer and fuzz builds (an ASan extension cannot load into python3)
 if(TARGET symx_python)
-  foreach(unit reproduce errors threads install examples)
+  foreach(unit reproduce env errors threads install examples)
     add_test(NAME Python.${unit}
       COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${unit}.py)
     set_tests_properties(Python.${unit} PROPERTIES TIMEOUT 600
