@@ -23,6 +23,7 @@ endif()
 set_property(TARGET symx_runtime symx_model symx_plugins_host symx_isolation symx_build_info
   PROPERTY POSITION_INDEPENDENT_CODE ON)
 
+set(SYMX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING "where the symx module is installed, under the prefix")
 pybind11_add_module(symx_python MODULE NO_EXTRAS
   symx_module.cc
   py_errors.cc
@@ -35,12 +36,12 @@ set_target_properties(symx_python PROPERTIES OUTPUT_NAME symx
   LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/python)
 target_link_libraries(symx_python PRIVATE symx_runtime)
 target_compile_options(symx_python PRIVATE ${SYMX_WARNINGS})
-target_compile_definitions(symx_python PRIVATE SYMX_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(symx_python PRIVATE SYMX_VERSION="${PROJECT_VERSION}"
+  SYMX_PYTHON_INSTALL_DIR="${SYMX_PYTHON_INSTALL_DIR}")
 # what the module's plugin host runs: the probe, the isolation server and the plugins
 add_dependencies(symx_python symx_plugin_probe symx_plugin_server
   symx_plugin_reflection symx_plugin_rotation symx_plugin_permutation symx_plugin_planar_rotation)
 
 # installed beside <prefix>/bin, <prefix>/libexec/symx and <prefix>/lib/symx/plugins,
 # which the module finds from its own location (module_prefix.cc)
-set(SYMX_PYTHON_INSTALL_DIR lib/python3/dist-packages CACHE STRING "where the symx module is installed, under the prefix")
 install(TARGETS symx_python LIBRARY DESTINATION ${SYMX_PYTHON_INSTALL_DIR})

@@ -13,13 +13,22 @@ std::string ModuleBinDir() {
   std::error_code ec;
   const fs::path here = fs::canonical(info.dli_fname, ec).parent_path();
   if (ec) return "";
-  // the first tree above the module that holds the plugin probe: the build
-  // tree (build/python) or an install prefix (<prefix>/lib/python3/dist-packages)
-  for (fs::path root = here; !root.empty(); root = root.parent_path()) {
-    if (fs::exists(root / "libexec" / "symx" / "symx_plugin_probe", ec)) return (root / "bin").string();
-    if (root == root.parent_path()) break;
+  // installed: <prefix>/SYMX_PYTHON_INSTALL_DIR (lib/python3/dist-packages) -> <prefix>/bin
+  fs::path prefix = here;
+  bool installed = true;
+  const fs::path install_dir = fs::path(SYMX_PYTHON_INSTALL_DIR).lexically_normal();
+  for (auto part = install_dir.end(); part != install_dir.begin();) {
+    --part;
+    if (part->empty()) continue;
+    if (prefix.filename() != *part) {
+      installed = false;
+      break;
+    }
+    prefix = prefix.parent_path();
   }
-  return "";
+  if (installed) return (prefix / "bin").string();
+  // the build tree: <build>/python -> <build>/bin
+  return (here.parent_path() / "bin").string();
 }
 
 }  // namespace symx::python

@@ -33,8 +33,16 @@ class PyEnv {
         batch_(task_->MakeBatch(n)), episode_(n, 0), pending_(n, 0), fresh_(n, 0), reported_(n, 0), returns_(n, 0.0),
         actions_(static_cast<std::size_t>(n) * spec_.act_dim, 0.f), rewards_(n, 0.f) {}
 
-  py::tuple Reset(const std::optional<uint64_t>& seed, const std::optional<int64_t>& episode) {
+  py::tuple Reset(const std::optional<uint64_t>& seed, std::optional<int64_t> episode, const py::object& options) {
     Guard guard(this);
+    // Gymnasium's reset(seed, options): options may carry the episode
+    if (!options.is_none()) {
+      for (const auto& kv : options.cast<py::dict>()) {
+        const std::string key = py::str(kv.first).cast<std::string>();
+        if (key != "episode") Raise("ConfigError", "reset: options: unknown key '" + key + "' (accepted: episode)");
+        if (!kv.second.is_none()) episode = kv.second.cast<int64_t>();
+      }
+    }
     if (seed) seed_ = *seed;
     if (episode) {
       if (*episode < 0) Raise("ConfigError", "reset: episode: expected an index >= 0, got " + std::to_string(*episode));
@@ -242,10 +250,10 @@ void RegisterEnv(py::module_& m) {
   py::class_<PyEnv>(m, "Env", R"doc(
 n environments of one task stepped together (docs/python.md), made by symx.make_env.
 
-reset(seed=None, episode=None) -> (obs [n, obs_dim] float32, infos)
+reset(seed=None, episode=None, options=None) -> (obs [n, obs_dim] float32, infos)
   slot i starts episode `episode + i` of run seed `seed` (the starts symx run uses);
   seed None keeps the seed (0 at first); episode None: from 0 after a new seed, else the
-  next episodes not yet started.
+  next episodes not yet started. options={"episode": k} is the same as episode=k.
 step(actions [n, act_dim]) -> (obs, rewards, terminated, truncated, infos)
   autoreset "next_step" (Gymnasium's default): a slot that ended is reset by the next step
   call (its action ignored, reward 0) and starts the next episode index; "disabled": it stays
@@ -253,7 +261,8 @@ step(actions [n, act_dim]) -> (obs, rewards, terminated, truncated, infos)
   infos: episode_index and step per slot; where an episode ended this step, episode_return,
   success and the task's metrics, each with its "_key" mask.
 )doc")
-      .def("reset", &PyEnv::Reset, py::arg("seed") = py::none(), py::arg("episode") = py::none())
+      .def("reset", &PyEnv::Reset, py::arg("seed") = py::none(), py::arg("episode") = py::none(),
+           py::arg("options") = py::none())
       .def("step", &PyEnv::Step, py::arg("actions"))
       .def("close", [](PyEnv&) {}, "nothing to release early (Gymnasium's API)")
       .def("__enter__", [](py::object self) { return self; })

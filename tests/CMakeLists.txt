@@ -200,9 +200,11 @@ add_dependencies(sb3_import_test symx)
 # the symx Python module (python/, docs/python.md) under Debian's pytest; not
 # built in the sanitizer and fuzz builds (an ASan extension cannot load into python3)
 if(TARGET symx_python)
+  file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/python_tmp)  # each unit's own --basetemp (ctest -j)
   foreach(unit reproduce env errors threads install examples)
     add_test(NAME Python.${unit}
-      COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${unit}.py)
+      COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider --basetemp=${CMAKE_CURRENT_BINARY_DIR}/python_tmp/${unit}
+              ${CMAKE_CURRENT_SOURCE_DIR}/python/test_${unit}.py)
     set_tests_properties(Python.${unit} PROPERTIES TIMEOUT 600
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SYMX_BIN=${CMAKE_BINARY_DIR}/bin/symx;SYMX_SOURCE_DIR=${PROJECT_SOURCE_DIR};SYMX_BUILD_DIR=${CMAKE_BINARY_DIR}")
   endforeach()

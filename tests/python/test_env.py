@@ -71,6 +71,10 @@ def test_reset_episode_and_seed():
     assert list(infos["episode_index"]) == [0, 1, 2] and env.seed == 5
     with pytest.raises(symx.ConfigError, match="reset: episode: expected an index >= 0, got -1"):
         env.reset(episode=-1)
+    c, _ = env.reset(seed=4, options={"episode": 10})  # Gymnasium's spelling
+    assert np.array_equal(a, c)
+    with pytest.raises(symx.ConfigError, match=r"reset: options: unknown key 'mask' \(accepted: episode\)"):
+        env.reset(options={"mask": 1})
 
 
 def test_disabled_autoreset_keeps_finished_slots():

@@ -41,3 +41,4 @@ def test_installed_module(tmp_path):
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=tmp_path)
     assert done.returncode != 0
     assert "symx.PluginError" in done.stderr
+    assert f"the plugin probe {prefix.resolve()}/libexec/symx/symx_plugin_probe is missing" in done.stderr, done.stderr
