@@ -82,7 +82,9 @@ def main():
               + ", ".join(f"{r / 1e3:.1f}k" for r, _ in cli) + ")")
         print(f"python loop, module: {py_best / 1e3:7.1f}k control steps/s (best of {args.repeats}: "
               + ", ".join(f"{r / 1e3:.1f}k" for r, _ in py) + ")")
-        print(f"ratio python / symx run: {py_best / cli_best:.2f} (goal >= 0.5)")
+        median = lambda rates: sorted(rates)[len(rates) // 2]  # noqa: E731
+        print(f"ratio python / symx run: {py_best / cli_best:.2f} best to best, "
+              f"{median([r for r, _ in py]) / median([r for r, _ in cli]):.2f} median to median (goal >= 0.5)")
 
 
 if __name__ == "__main__":
