@@ -5,6 +5,8 @@
 #include <pybind11/stl.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <memory>
 #include <mutex>
@@ -75,6 +77,15 @@ class PyEnv {
       if (all_live) {
         batch_->Step(actions_.data(), rewards_.data());  // the batched step, as symx run while all are live
       } else {
+        // as Step: every slot checked before any moves; the first slot with a NaN action
+        // goes first, so the task's own message is raised and nothing has moved
+        for (int i = 0; i < n_; ++i) {
+          if (pending_[i] || batch_->done(i)) continue;
+          const float* a_i = actions_.data() + static_cast<std::size_t>(i) * spec_.act_dim;
+          if (std::any_of(a_i, a_i + spec_.act_dim, [](float x) { return std::isnan(x); })) {
+            rewards_[i] = batch_->StepOne(i, a_i);  // throws
+          }
+        }
         for (int i = 0; i < n_; ++i) {
           rewards_[i] = 0.f;
           if (pending_[i]) {

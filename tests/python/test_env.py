@@ -95,3 +95,25 @@ def test_spec_and_options():
     assert env.spec["metrics"] == ["min_distance", "final_distance"]
     assert np.array_equal(env.action_low, -env.action_high)
     assert "widowx_reach" in symx.tasks() and "start" in symx.tasks()["widowx_reach"]["options"]
+
+
+def test_nan_action_moves_no_slot_when_some_have_ended():
+    env = symx.make_env("point_mass", 8, terminate=True, start="random")
+    obs, _ = env.reset(seed=11)
+    for _ in range(200):  # until a step where some slots end and at least two play on
+        obs, rewards, terminated, truncated, infos = env.step(controller(obs))
+        over = terminated | truncated
+        if over.any() and (~over).sum() >= 2:
+            break
+    else:
+        pytest.skip("no step with some slots ended and two live")
+    before = infos["step"].copy()
+    live = np.flatnonzero(~over)
+    bad = controller(obs)
+    bad[live[-1], 1] = np.nan
+    with pytest.raises(symx.ConfigError, match=rf"^env slot {live[-1]}: action\[1\] is NaN"):
+        env.step(bad)
+    _, _, _, _, infos = env.step(controller(obs))
+    # the refused step moved no slot and reset none: this one resets the ended, steps the live
+    assert (infos["step"][live] == before[live] + 1).all()
+    assert (infos["step"][over] == 0).all()
