@@ -135,6 +135,24 @@ def test_verify(tmp_path):
         symx.verify(tmp_path / "missing.yaml")
 
 
+def test_verify_reports_a_transform_that_is_not_a_symmetry(tmp_path):
+    # a report (the CLI's exit 3), not an exception
+    config = tmp_path / "wrong.yaml"
+    config.write_text("plugins:\n  - {name: half_mirror, library: reflection, params: {obs_negate: [1], action_negate: [0]}}\n"
+                      "verify: {states: 100, clip_states: 0}\n")
+    report = symx.verify(config)
+    assert report["verdict"] == "fail" and report["exit_status"] == 3 and report["failed"] == 1
+    status, out, _ = cli("verify", config, "--json")
+    assert status == 3
+
+
+def test_average_mode_has_no_winner():
+    policy = symx.Policy(MODEL, plugins=[{"name": "r", "preset": "reflection"}], candidates=["r"], choose="average")
+    _, info = policy.act(np.zeros((3, 15), np.float32), info=True)
+    assert list(info["view"]) == [-1, -1, -1] and info["view_name"] == ["all views"] * 3
+    assert not info["value_gap"].any()
+
+
 def test_interrupted_run_raises(tmp_path):
     # SIGINT during symx.run stops it as in the CLI (exit 130 there): symx.Interrupted, resume command in the line
     import subprocess
