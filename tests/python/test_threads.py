@@ -68,3 +68,26 @@ def test_threads_overlap():
     t.join()
     # the ticker kept running while act computed (held GIL: about 2 ticks)
     assert len(ticks) >= 6, (len(ticks), one)
+
+
+def test_one_env_refuses_a_second_thread():
+    # a TaskBatch is not thread-safe: a call while another thread's call runs is refused, not raced
+    env = symx.make_env("widowx_reach", 20000, autoreset="disabled")
+    env.reset(seed=0)
+    actions = np.zeros((20000, 6), np.float32)
+    refused, other = [], []
+
+    def worker():
+        for _ in range(30):
+            try:
+                env.step(actions)
+            except symx.Error as e:
+                (refused if "not thread-safe" in str(e) else other).append(str(e))
+
+    threads = [threading.Thread(target=worker) for _ in range(2)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not other
+    assert refused and refused[0] == "symx.Env is not thread-safe: use one env per thread"
