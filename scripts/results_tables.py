@@ -364,7 +364,7 @@ def timing_table(folders, policies):
                 rate = thousands(total / evaluating)
         rows.append([folder, str(field(p, "cores", int, path, "provenance.")), str(jobs), steps, seconds(wall), seconds(evaluating), rate])
     return [(head, rows, "wall and evaluation times: summary.json's provenance (a measurement of that run on "
-             "its machine, with cores: the machine's core count); control steps: the sum of episodes.csv's steps; a job is one model under one policy")]
+             "its machine, with cores: the machine's core count); control steps: the sum of episodes.csv's steps column (- where it has none); a job is one model under one policy")]
 
 
 def markdown(table):
