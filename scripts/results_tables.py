@@ -1,8 +1,10 @@
 #!/usr/bin/python3
 """Prints the Experiment tables of docs/results.md from a symx results folder.
 
-Every number comes from the folder's summary.json (written by `symx run`), so
-the tables in the docs are generated, not typed. Two tables per run:
+Every number comes from the folder's summary.json (written by `symx run`; the
+episodes and timing views also read its episodes.csv), so the tables in the
+docs are generated, not typed (scripts/check_results_docs.py reruns them).
+By default two tables per run:
 
 1. per policy (one row per model set and policy): success % mean +- std over
    models, success % mean and IQM with their bootstrap intervals, mean return
