@@ -144,6 +144,10 @@ int main(int argc, char** argv) {
   verify->add_option("--model-episodes", verify_options.model_episodes, "episodes rolled out with --model")
       ->check(IntegerIn(1, 1000));
   verify->add_flag("--isolate", verify_options.isolate, "run every plugin in a child process: a crash there is an error naming it (docs/isolation.md)");
+  verify->add_option("-j,--threads", verify_options.threads, "transforms checked at once (overrides the config's threads)")
+      ->check(IntegerIn(1, symx::kMaxThreads));
+  bool verify_no_progress = false;
+  verify->add_flag("--no-progress", verify_no_progress, "no progress line");
 
   std::string discover_config;
   auto* discover = app.add_subcommand("discover", "search signed permutations and rotations that verify accepts as symmetries");
@@ -315,7 +319,10 @@ int main(int argc, char** argv) {
     }
     return symx::ImportSb3Command(import_options);
   }
-  if (*verify) return symx::VerifyCommand(verify_config, verify_only, verify_options);
+  if (*verify) {
+    verify_options.progress = !verify_no_progress;
+    return symx::VerifyCommand(verify_config, verify_only, verify_options);
+  }
   if (*discover) return symx::DiscoverCommand(discover_config);
   if (*render) {
     if (!render_camera.empty() && !symx::ParseCamera(render_camera, &render_options.camera)) {

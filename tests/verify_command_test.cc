@@ -161,6 +161,29 @@ TEST_F(VerifyCommandTest, IsolateGivesTheSameReportAndNamesAPluginThatCrashes) {
   EXPECT_THAT(a.err, HasSubstr("plugin 'boom': crashed in transform_action (SIGABRT)"));
 }
 
+// Transforms are checked on a pool of workers, each with its own plugin
+// instances: the report is the same at any thread count, and the first error
+// of any worker is the one line.
+TEST_F(VerifyCommandTest, ThreadsGiveTheSameReportAndTheFirstErrorIsOneLine) {
+  const std::string args = "verify " + kShipped + " --states 40 --clip-states 10 --no-progress";
+  const Result one = Symx(args + " -j 1", dir_);
+  const Result four = Symx(args + " -j 4", dir_);
+  EXPECT_EQ(one.status, 0) << one.err;
+  EXPECT_EQ(four.out, one.out);
+  EXPECT_EQ(Symx(args + " -j 3 --json", dir_).out, Symx(args + " -j 1 --json", dir_).out);
+  EXPECT_EQ(Symx(args + " -j 0", dir_).status, 2) << "usage error";
+  // beside good plugins, one that crashes (isolated): one line naming it, at any thread count
+  const std::string config = Config(
+      "{name: r1, preset: reflection}, {name: boom, library: crashing, isolate: true, params: {fault: segv, in: obs}},"
+      " {name: r2, preset: full_mirror}");
+  for (const char* j : {"1", "3"}) {
+    const Result r = Symx("verify " + config + " --states 5 -j " + std::string(j), dir_);
+    EXPECT_EQ(r.status, 1) << r.out << r.err;
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("plugin 'boom': crashed in transform_obs (SIGSEGV)")) << j;
+  }
+}
+
 // verify: section and --steps: a reflection about a slightly tilted axis is
 // within tolerance for one step and rejected over 20 (tests/plugins/tilted_reflection.cc)
 TEST_F(VerifyCommandTest, StepsFromTheVerifySectionAndTheCommandLineWhichWins) {

@@ -1,15 +1,60 @@
 #include <algorithm>
+#include <atomic>
 #include <cstdio>
+#include <mutex>
 #include <set>
+#include <stdexcept>
 
 #include "symx/runtime/commands.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
+#include "symx/common/progress_line.h"
 #include "symx/common/text_util.h"
+#include "symx/common/worker_pool.h"
 #include "symx/runtime/verifier.h"
 #include "symx/runtime/verify_setup.h"
 
 namespace symx {
+namespace {
+
+using Targets = std::vector<std::pair<std::string, std::vector<std::string>>>;
+
+// Checks the targets on the pool's workers, each taking the next unchecked
+// one with its own plugin instances (as a run's jobs do), so the reports are
+// the same whatever the thread count; they come back in the targets' order.
+// The first error stops the others and is rethrown.
+std::vector<VerifyReport> VerifyTargets(const Targets& targets, const SymmetrySet& set, const VerifyOptions& options,
+                                        const std::vector<TaskStateSet>& task_sets, int config_threads) {
+  const int n = static_cast<int>(targets.size());
+  const int threads = std::max(1, std::min(options.threads > 0 ? options.threads : config_threads, n));
+  std::vector<VerifyReport> reports(n);
+  std::atomic<int> next{0};
+  std::atomic<bool> stop{false};
+  std::mutex error_mutex;
+  std::string first_error;
+  ProgressLine line("verify", "transforms", n, options.progress && !options.json);
+  auto work = [&](int) {
+    try {
+      const SymmetrySet instances = set.Instantiate();
+      for (int i = next++; i < n && !stop.load(); i = next++) {
+        std::vector<const SymmetryTransform*> chain;
+        for (const auto& name : targets[i].second) chain.push_back(&instances.Get(name));
+        reports[i] = VerifySymmetry(targets[i].first, chain, options, task_sets);
+        line.done().fetch_add(1);
+      }
+    } catch (const std::exception& e) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (first_error.empty()) first_error = e.what();
+      stop = true;
+    }
+  };
+  WorkerPool pool(threads, &stop, work);
+  pool.Join(&line);
+  if (!first_error.empty()) throw std::runtime_error(first_error);
+  return reports;
+}
+
+}  // namespace
 
 int VerifyCommand(const std::string& config_path, const std::string& only, const VerifyOptions& given) {
   try {
@@ -51,17 +96,10 @@ int VerifyCommand(const std::string& config_path, const std::string& only, const
     // the states the task really visits: its starts, and a model's rollouts
     const std::vector<TaskStateSet> task_sets = VerifyTaskSets(config, options);
 
+    const std::vector<VerifyReport> reports = VerifyTargets(targets, set, options, task_sets, config.threads);
     int failed = 0;
-    std::vector<VerifyReport> reports;  // --json: printed together at the end
-    for (const auto& [label, names] : targets) {
-      std::vector<const SymmetryTransform*> chain;
-      for (const auto& n : names) chain.push_back(&set.Get(n));
-      const VerifyReport report = VerifySymmetry(label, chain, options, task_sets);
-      if (options.json) {
-        reports.push_back(report);
-      } else {
-        std::printf("%s\n", FormatReport(report, options).c_str());
-      }
+    for (const auto& report : reports) {
+      if (!options.json) std::printf("%s\n", FormatReport(report, options).c_str());
       failed += !report.passed;
     }
     const int status = failed ? kExitNotASymmetry : 0;

@@ -50,6 +50,8 @@ struct VerifyOptions {
   int model_episodes = 5;
   // the `verify:` keys the command line set (they override the config's)
   std::vector<std::string> from_cli;
+  int threads = 0;                  // transforms checked at once (0: the config's threads)
+  bool progress = true;             // progress line on stderr when it is a terminal
 };
 
 inline constexpr int kMaxVerifyBatch = 65536;
