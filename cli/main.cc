@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
   train->add_flag("--schema", train_schema, "print the hyperparameters' table (docs/models.md) and exit");
 
   // symx render (render/, docs/render.md)
-  std::string render_config, render_camera, render_size;
+  std::string render_config, render_camera, render_size, render_gl;
   symx::RenderOptions render_options;
   bool render_no_progress = false;
   auto* render = app.add_subcommand("render", "render an episode under each policy side by side (MuJoCo, headless)");
@@ -173,6 +173,7 @@ int main(int argc, char** argv) {
   render->add_option("--every", render_options.every, "film strip: every n-th frame")->check(IntegerIn(1, 1000));
   render->add_flag("--ghost", render_options.ghost, "also draw the winning view's arm and goal, translucent");
   render->add_flag("--no-progress", render_no_progress, "no progress line");
+  auto* render_gl_option = render->add_option("--gl", render_gl, "osmesa, egl or auto (EGL, else OSMesa); default: MUJOCO_GL, else osmesa");
 
   // symx landscape (render/src/landscape*.cc, docs/render.md)
   std::string landscape_config;
@@ -323,6 +324,13 @@ int main(int argc, char** argv) {
     }
     if (!render_size.empty() && !symx::ParseSize(render_size, &render_options.width, &render_options.height)) {
       return UsageError("--size: expected WxH, each 16..4096, like 320x240, got '" + render_size + "'", "render");
+    }
+    if (*render_gl_option) {
+      symx::GlBackend backend;
+      if (!symx::ParseGlBackend(render_gl, &backend)) {
+        return UsageError("--gl: expected osmesa, egl or auto, got '" + render_gl + "'", "render");
+      }
+      render_options.gl = backend;
     }
     render_options.progress = !render_no_progress;
     return symx::RenderCommand(render_config, render_options);

@@ -1,7 +1,10 @@
 # render: `symx render`, headless MuJoCo rendering of episodes (docs/render.md).
-# libOSMesa is opened at run time; ffmpeg is spawned. Neither is linked.
+# libOSMesa and libEGL are opened at run time; ffmpeg is spawned. None is linked.
 add_library(symx_render STATIC
   src/offscreen.cc
+  src/gl_context.cc
+  src/gl_context_osmesa.cc
+  src/gl_context_egl.cc
   src/scene.cc
   src/scene_widowx.cc
   src/scene_reacher.cc

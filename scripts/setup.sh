@@ -12,6 +12,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libspdlog-dev libfmt-dev
   libosmesa6-dev ffmpeg               # symx render: MuJoCo offscreen into OSMesa (dlopened), video encoding
+  libegl1 libegl-mesa0                # symx render --gl egl: EGL (glvnd, dlopened) and Mesa's EGL (llvmpipe without a GPU)
   python3-torch python3-numpy python3-matplotlib
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
 )

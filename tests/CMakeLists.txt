@@ -173,6 +173,13 @@ symx_add_test(render_test SOURCES render_test.cc LIBS symx_render symx_test_mode
 target_include_directories(render_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(render_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 add_dependencies(render_test symx_plugin_reflection symx)
+# the same picture checks again on an EGL context (MUJOCO_GL=egl), as RenderTest.*.egl
+gtest_discover_tests(render_test TEST_SUFFIX .egl DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT MUJOCO_GL=egl)
+# --gl and MUJOCO_GL through the binary: EGL against OSMesa, EGL's failures, one backend per process
+symx_add_test(render_egl_test SOURCES render_egl_test.cc LIBS symx_render symx_test_models)
+target_include_directories(render_egl_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_compile_definitions(render_egl_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
+add_dependencies(render_egl_test symx_plugin_reflection symx)
 symx_add_test(render_tasks_test SOURCES render_tasks_test.cc LIBS symx_render symx_test_models)
 target_include_directories(render_tasks_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_compile_definitions(render_tasks_test PRIVATE ${SYMX_TEST_DEFINITIONS})

@@ -1,7 +1,9 @@
-// symx render (render/): real MuJoCo model, real OSMesa context, real
+// symx render (render/): real MuJoCo model, real GL context, real
 // TorchScript model and reflection plugin; the pictures are checked, not only
 // the files: the goal's colour where the goal projects, frames that change as
 // the arm moves, identical frames from two runs, the ghost, and one-line errors.
+// ctest runs it twice: render_test (OSMesa, the default) and render_test_egl
+// (MUJOCO_GL=egl: every check again on an EGL context).
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 #include <sys/wait.h>
@@ -9,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -109,6 +112,16 @@ class RenderTest : public ::testing::Test {
   std::string dir_, config_;
 };
 
+// MUJOCO_GL picks the backend (egl under render_test_egl), OSMesa without it
+TEST_F(RenderTest, RendersWithTheBackendMujocoGlNames) {
+  const RunConfig config = Config();
+  const std::shared_ptr<const Scene> scene = SceneFor(*config.env.task);
+  OffscreenRenderer renderer(scene, kW, kH, scene->DefaultCamera(), GlBackendFromEnvironment());
+  const char* env = std::getenv("MUJOCO_GL");
+  const bool egl = env != nullptr && std::string(env) == "egl";
+  EXPECT_EQ(renderer.Describe().rfind(egl ? "EGL" : "OSMesa", 0), 0u) << renderer.Describe();
+}
+
 TEST_F(RenderTest, GoalColourAppearsWhereTheGoalProjects) {
   UseSingleThreadedTorch();
   const RunConfig config = Config();
@@ -119,7 +132,7 @@ TEST_F(RenderTest, GoalColourAppearsWhereTheGoalProjects) {
   policy.set_name("base");
   const std::shared_ptr<const Scene> scene = SceneFor(*config.env.task);
   const RecordedEpisode episode = RecordEpisode(*model, policy, config.env, 2, *scene);
-  OffscreenRenderer renderer(scene, 160, 120, scene->DefaultCamera());
+  OffscreenRenderer renderer(scene, 160, 120, scene->DefaultCamera(), GlBackendFromEnvironment());
   Image image{160, 120, std::vector<unsigned char>(160 * 120 * 3)};
   PanelContent panel = PanelOf(episode, 0, false);
   panel.caption_titles.clear();  // no caption over the goal
@@ -236,6 +249,7 @@ TEST_F(RenderTest, BadInputIsOneLineAndNoFile) {
       {"--model m0 --policy base --episode 0 -o " + dir_ + "/no/such/x.png", 1, "does not exist"},
       {"--model m0 --policy base --episode 0 --size 10x10 -o " + out, 2, "--size: expected WxH"},
       {"--model m0 --policy base --episode 0 --camera 1,2 -o " + out, 2, "--camera: expected AZIMUTH,ELEVATION,DISTANCE"},
+      {"--model m0 --policy base --episode 0 --gl vulkan -o " + out, 2, "--gl: expected osmesa, egl or auto, got 'vulkan'"},
   };
   for (const Case& c : cases) {
     const Result r = Symx(base + c.args);

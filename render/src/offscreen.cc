@@ -1,42 +1,14 @@
 #include "symx/render/offscreen.h"
 
-#include <dlfcn.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
 #include <cstring>
 
+#include "symx/render/gl_context.h"
+
 namespace symx {
 namespace {
-
-// The few OSMesa entry points we use, resolved from libOSMesa at run time.
-// Constants from GL/osmesa.h and GL/gl.h (no build dependency on them).
-constexpr unsigned kOsmesaRgba = 0x1908;    // OSMESA_RGBA == GL_RGBA
-constexpr unsigned kGlUnsignedByte = 0x1401;
-using CreateContextExt = void* (*)(unsigned format, int depth, int stencil, int accum, void* share);
-using MakeCurrent = unsigned char (*)(void* ctx, void* buffer, unsigned type, int width, int height);
-using DestroyContext = void (*)(void* ctx);
-
-struct OsMesa {
-  CreateContextExt create = nullptr;
-  MakeCurrent make_current = nullptr;
-  DestroyContext destroy = nullptr;
-};
-
-const OsMesa& LoadOsMesa() {
-  static const OsMesa api = [] {
-    OsMesa a;
-    // RTLD_GLOBAL: MuJoCo's GL loader then finds OSMesaGetProcAddress
-    void* lib = dlopen("libOSMesa.so.8", RTLD_NOW | RTLD_GLOBAL);
-    if (lib == nullptr) lib = dlopen("libOSMesa.so", RTLD_NOW | RTLD_GLOBAL);
-    if (lib == nullptr) return a;
-    a.create = reinterpret_cast<CreateContextExt>(dlsym(lib, "OSMesaCreateContextExt"));
-    a.make_current = reinterpret_cast<MakeCurrent>(dlsym(lib, "OSMesaMakeCurrent"));
-    a.destroy = reinterpret_cast<DestroyContext>(dlsym(lib, "OSMesaDestroyContext"));
-    return a;
-  }();
-  return api;
-}
 
 constexpr int kMaxGeoms = 2000;  // arm, ghost, trail (one sphere per step)
 constexpr float kTrailRgba[4] = {1.0f, 0.45f, 0.0f, 1.0f};
@@ -51,8 +23,7 @@ struct OffscreenRenderer::Impl {
   mjData* data = nullptr;
   mjData* ghost = nullptr;
   int goal_geom = -1;
-  void* context = nullptr;
-  std::vector<unsigned char> osmesa_buffer;  // the default framebuffer (unused: we draw offscreen)
+  std::unique_ptr<GlContext> context;  // OSMesa or EGL (gl_context.h)
   mjvScene scene;
   mjrContext gl;
   mjvOption option;
@@ -62,37 +33,25 @@ struct OffscreenRenderer::Impl {
   int width = 0, height = 0;
 
   ~Impl() {
-    if (context != nullptr) {
-      LoadOsMesa().make_current(context, osmesa_buffer.data(), kGlUnsignedByte, width, height);
-    }
+    if (context != nullptr) context->MakeCurrent();
     if (gl_made) mjr_freeContext(&gl);
     if (scene_made) mjv_freeScene(&scene);
     if (ghost != nullptr) mj_deleteData(ghost);
     if (data != nullptr) mj_deleteData(data);
     if (model != nullptr) mj_deleteModel(model);
-    if (context != nullptr) LoadOsMesa().destroy(context);
+    context.reset();  // after MuJoCo's GL objects
   }
 
 };
 
 OffscreenRenderer::OffscreenRenderer(std::shared_ptr<const Scene> scene, int width, int height,
-                                     CameraSpec camera)
+                                     CameraSpec camera, GlBackend backend)
     : impl_(std::make_unique<Impl>()), width_(width), height_(height) {
-  const OsMesa& api = LoadOsMesa();
-  if (api.create == nullptr || api.make_current == nullptr || api.destroy == nullptr) {
-    throw RenderError("headless rendering needs libOSMesa.so.8, which is not installed (apt-get install libosmesa6-dev)");
-  }
   Impl& s = *impl_;
   s.task_scene = std::move(scene);
   s.width = width;
   s.height = height;
-  s.osmesa_buffer.resize(static_cast<std::size_t>(width) * height * 4);
-  s.context = api.create(kOsmesaRgba, 24, 8, 0, nullptr);
-  if (s.context == nullptr) throw RenderError("OSMesaCreateContextExt failed: no OpenGL context for rendering");
-  if (!api.make_current(s.context, s.osmesa_buffer.data(), kGlUnsignedByte, width, height)) {
-    throw RenderError("OSMesaMakeCurrent failed for a " + std::to_string(width) + "x" + std::to_string(height) +
-                      " buffer");
-  }
+  s.context = MakeGlContext(backend, width, height);
   s.model = mj_copyModel(nullptr, s.task_scene->model());
   s.model->vis.global.offwidth = width;
   s.model->vis.global.offheight = height;
@@ -130,7 +89,7 @@ OffscreenRenderer::~OffscreenRenderer() = default;
 
 void OffscreenRenderer::Render(const PanelContent& panel, unsigned char* rgb) {
   Impl& s = *impl_;
-  LoadOsMesa().make_current(s.context, s.osmesa_buffer.data(), kGlUnsignedByte, width_, height_);
+  s.context->MakeCurrent();
   mjr_setBuffer(mjFB_OFFSCREEN, &s.gl);
   s.task_scene->Pose(panel.state.data(), s.data);
   mjv_updateScene(s.model, s.data, &s.option, nullptr, &s.camera, mjCAT_ALL, &s.scene);
@@ -172,6 +131,8 @@ void OffscreenRenderer::Render(const PanelContent& panel, unsigned char* rgb) {
     std::memcpy(rgb + y * row, bottom_up.data() + (height_ - 1 - y) * row, row);
   }
 }
+
+std::string OffscreenRenderer::Describe() const { return impl_->context->Describe(); }
 
 std::array<double, 2> OffscreenRenderer::Project(const std::array<double, 3>& world) const {
   const mjvGLCamera& c = impl_->gl_camera;

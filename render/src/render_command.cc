@@ -100,7 +100,8 @@ std::string ResolveModel(const RunConfig& config, const std::string& name) {
 }
 
 std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const RenderOptions& options,
-                                             double* seconds_rendering) {
+                                             double* seconds_rendering, std::string* gl) {
+  const GlBackend backend = options.gl ? *options.gl : GlBackendFromEnvironment();
   if (options.policies.empty()) throw ConfigError(config.file + ": --policy: name at least one policy");
   if (options.episode < 0 || options.episode >= config.env.episodes) {
     throw ConfigError(config.file + ": --episode " + std::to_string(options.episode) + ": expected 0.." +
@@ -116,6 +117,16 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
   const auto model = ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name);
   const SymmetrySet symmetries = SymmetrySet::Load(config, spec.obs_dim, spec.act_dim);
 
+  CameraSpec camera = scene->DefaultCamera();
+  if (options.camera) {
+    camera.azimuth = options.camera->azimuth;
+    camera.elevation = options.camera->elevation;
+    camera.distance = options.camera->distance;
+  }
+  // before the episodes: a missing or failing GL backend is reported at once
+  OffscreenRenderer renderer(scene, options.width, options.height, camera, backend);
+  if (gl != nullptr) *gl = renderer.Describe();
+
   std::vector<RecordedEpisode> episodes;
   for (const PolicyConfig* p : policies) {
     SymmetryPolicy policy(symmetries.CandidatesOf(*p), p->mode, spec.obs_dim, spec.act_dim, spec.action_low,
@@ -123,14 +134,6 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
     policy.set_name(p->name);
     episodes.push_back(RecordEpisode(*model, policy, config.env, options.episode, *scene));
   }
-
-  CameraSpec camera = scene->DefaultCamera();
-  if (options.camera) {
-    camera.azimuth = options.camera->azimuth;
-    camera.elevation = options.camera->elevation;
-    camera.distance = options.camera->distance;
-  }
-  OffscreenRenderer renderer(scene, options.width, options.height, camera);
   const bool show = options.progress && ::isatty(STDERR_FILENO);
   // an episode that ended early (a terminal state) holds its last frame
   int frames = 0;
@@ -198,14 +201,15 @@ int RenderCommand(const std::string& config_path, const RenderOptions& options) 
     UseSingleThreadedTorch();
     double seconds = 0;
     const auto start = std::chrono::steady_clock::now();
-    const auto panels = RenderPanels(config, options, &seconds);
+    std::string gl;
+    const auto panels = RenderPanels(config, options, &seconds, &gl);
     const std::vector<Image> frames = Compose(panels, kind, options.every);
     EncodeFrames(frames, kind, options.fps, options.output);
     const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::size_t rendered = panels.size() * panels[0].size();
-    std::printf("symx render: %zu policies x %zu frames at %dx%d, %.1f ms per frame in MuJoCo's renderer, %.2f s in all; wrote %s\n",
-                panels.size(), panels[0].size(), options.width, options.height, 1000.0 * seconds / rendered, total,
-                options.output.c_str());
+    std::printf("symx render: %zu policies x %zu frames at %dx%d, %.1f ms per frame in MuJoCo's renderer (%s), %.2f s in all; wrote %s\n",
+                panels.size(), panels[0].size(), options.width, options.height, 1000.0 * seconds / rendered,
+                gl.c_str(), total, options.output.c_str());
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "symx render: %s\n", OneLine(e.what()).c_str());

@@ -1,7 +1,8 @@
 // Headless rendering of a task's scene (scene.h) with MuJoCo 2.2's own
-// renderer (mjv_updateScene, mjr_render, mjr_readPixels) into an OSMesa
-// context. libOSMesa is opened at run time (dlopen), so symx runs without it
-// and `symx render` says which package is missing. MuJoCo headers stay in the .cc.
+// renderer (mjv_updateScene, mjr_render, mjr_readPixels) in an OSMesa or EGL
+// context (gl_context.h). Both libraries are opened at run time (dlopen), so
+// symx runs without them and `symx render` says which package is missing.
+// MuJoCo headers stay in the .cc.
 #pragma once
 
 #include <array>
@@ -9,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "symx/render/gl_context.h"
 #include "symx/render/scene.h"
 
 namespace symx {
@@ -27,16 +29,19 @@ struct PanelContent {
 
 class OffscreenRenderer {
  public:
-  // Makes the OSMesa context and MuJoCo's scene and offscreen buffer for
-  // width x height panels of `scene`. Throws RenderError (one line, naming
-  // the package if libOSMesa is missing).
-  OffscreenRenderer(std::shared_ptr<const Scene> scene, int width, int height, CameraSpec camera);
+  // Makes the GL context (`backend`) and MuJoCo's scene and offscreen buffer
+  // for width x height panels of `scene`. Throws RenderError (one line,
+  // naming the package if the backend's library is missing or fails).
+  OffscreenRenderer(std::shared_ptr<const Scene> scene, int width, int height, CameraSpec camera,
+                    GlBackend backend = GlBackend::kOsMesa);
   ~OffscreenRenderer();
   OffscreenRenderer(const OffscreenRenderer&) = delete;
   OffscreenRenderer& operator=(const OffscreenRenderer&) = delete;
 
   int width() const { return width_; }
   int height() const { return height_; }
+  // the context's backend and renderer: "OSMesa, llvmpipe (LLVM 15.0.6, 256 bits)"
+  std::string Describe() const;
 
   // Renders one panel into rgb (width x height x 3, top row first).
   void Render(const PanelContent& panel, unsigned char* rgb);

@@ -24,6 +24,7 @@ struct RenderOptions {
   int every = 10;                     // film strip: every n-th frame
   bool ghost = false;                 // draw the winning view's state, translucent
   bool progress = true;               // frame counter on stderr when it is a terminal
+  std::optional<GlBackend> gl;        // --gl; empty: MUJOCO_GL, else OSMesa (gl_context.h)
 };
 
 // "AZ,EL,DIST" (degrees, degrees, metres; the look-at point stays the
@@ -36,9 +37,10 @@ std::string ResolveModel(const RunConfig& config, const std::string& name);
 
 // panels[p][t]: policy p's panel at frame t (one per step and one after the
 // last). Throws on bad input (one line: ConfigError, ModelError, RenderError).
-// seconds_rendering, if given, gets the time spent in MuJoCo's renderer.
+// seconds_rendering, if given, gets the time spent in MuJoCo's renderer;
+// gl, the GL context's backend and renderer (OffscreenRenderer::Describe).
 std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const RenderOptions& options,
-                                             double* seconds_rendering = nullptr);
+                                             double* seconds_rendering = nullptr, std::string* gl = nullptr);
 
 // What OUT holds: frame t of a video is the policies' panels side by side;
 // the .png strip has a row per policy and a column per `every`-th frame (the last included).
