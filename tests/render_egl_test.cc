@@ -42,6 +42,13 @@ int Lines(const std::string& text) {
   return n;
 }
 
+// "llvmpipe (LLVM 15.0.6, 256 bits)" out of the summary line's "(EGL surfaceless Mesa, llvmpipe (...))"
+std::string Renderer(const std::string& summary) {
+  const std::size_t at = summary.find("llvmpipe");
+  if (at == std::string::npos) return "";
+  return summary.substr(at, summary.find(')', at) + 1 - at);
+}
+
 std::string ReadFile(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   return std::string(std::istreambuf_iterator<char>(in), {});
@@ -73,6 +80,11 @@ class RenderEglTest : public ::testing::Test {
     return "render " + config_ + " --model m0 --policy base --policy reflection --episode 1 --size 96x72 " +
            "--every 10 --no-progress -o " + out;
   }
+  // quicker: one policy, small panels, three columns
+  std::string SmallArgs(const std::string& out) const {
+    return "render " + config_ + " --model m0 --policy reflection --episode 1 --size 48x36 --every 50 --no-progress -o " +
+           out;
+  }
 
   std::string dir_, config_;
 };
@@ -89,7 +101,10 @@ TEST_F(RenderEglTest, EglAndOsMesaRenderTheSameEpisodeToTheSameBytes) {
   // EGL's DRI one; MuJoCo draws into its own multisampled FBO either way), and
   // the PNG encoder is bit-exact: identical frames, identical files. A GPU
   // behind EGL would draw other pixels; then only the picture checks hold.
-  if (e.output.find("llvmpipe") == std::string::npos) GTEST_SKIP() << "EGL is not llvmpipe here: " << e.output;
+  const std::string renderer = Renderer(e.output);
+  if (renderer.rfind("llvmpipe", 0) != 0 || renderer != Renderer(o.output)) {
+    GTEST_SKIP() << "EGL and OSMesa are not the same llvmpipe here: " << e.output << o.output;
+  }
   const std::string a = ReadFile(egl), b = ReadFile(osmesa);
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "EGL and OSMesa film strips differ";
@@ -97,21 +112,21 @@ TEST_F(RenderEglTest, EglAndOsMesaRenderTheSameEpisodeToTheSameBytes) {
 
 TEST_F(RenderEglTest, MujocoGlPicksTheBackendAndGlOverridesIt) {
   const std::string out = dir_ + "/strip.png";
-  auto r = Symx("MUJOCO_GL=egl ", Args(out));
+  auto r = Symx("MUJOCO_GL=egl ", SmallArgs(out));
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(EGL"));
-  r = Symx("", Args(out));  // neither: OSMesa
+  r = Symx("", SmallArgs(out));  // neither: OSMesa
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(OSMesa"));
-  r = Symx("MUJOCO_GL=auto ", Args(out));  // auto: EGL first
+  r = Symx("MUJOCO_GL=auto ", SmallArgs(out));  // auto: EGL first
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(EGL"));
-  r = Symx("MUJOCO_GL=glfw ", Args(out) + " --gl osmesa");
+  r = Symx("MUJOCO_GL=glfw ", SmallArgs(out) + " --gl osmesa");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(OSMesa"));
   fs::remove(out);
   // a value symx cannot use: one line naming the variable, no file
-  r = Symx("MUJOCO_GL=glfw ", Args(out));
+  r = Symx("MUJOCO_GL=glfw ", SmallArgs(out));
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("MUJOCO_GL=glfw: symx renders headless; expected osmesa, egl or auto"));
   EXPECT_EQ(Lines(r.output), 1) << r.output;
@@ -120,7 +135,7 @@ TEST_F(RenderEglTest, MujocoGlPicksTheBackendAndGlOverridesIt) {
 
 TEST_F(RenderEglTest, EglWithoutAVendorIsOneLineAndAutoFallsBackToOsMesa) {
   const std::string out = dir_ + "/strip.png";
-  auto r = Symx(kNoEglVendor, Args(out) + " --gl egl");
+  auto r = Symx(kNoEglVendor, SmallArgs(out) + " --gl egl");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("symx render: --gl egl: no EGL display: "));
   EXPECT_THAT(r.output, HasSubstr("(apt-get install libegl1 libegl-mesa0)"));
@@ -129,11 +144,11 @@ TEST_F(RenderEglTest, EglWithoutAVendorIsOneLineAndAutoFallsBackToOsMesa) {
   // auto: EGL fails, OSMesa draws; MuJoCo's GL loader must then use OSMesa's
   // functions, not EGL's (libEGL stays RTLD_LOCAL until it has a context):
   // the same bytes as a plain OSMesa run
-  r = Symx(kNoEglVendor, Args(out) + " --gl auto");
+  r = Symx(kNoEglVendor, SmallArgs(out) + " --gl auto");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("(OSMesa"));
   const std::string reference = dir_ + "/osmesa.png";
-  r = Symx("", Args(reference) + " --gl osmesa");
+  r = Symx("", SmallArgs(reference) + " --gl osmesa");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_TRUE(ReadFile(out) == ReadFile(reference));
 }
