@@ -12,7 +12,7 @@ packages=(
   libgtest-dev libgmock-dev googletest libbenchmark-dev
   libcli11-dev libspdlog-dev libfmt-dev
   libosmesa6-dev ffmpeg               # symx render: MuJoCo offscreen into OSMesa (dlopened), video encoding
-  libegl1 libegl-mesa0                # symx render --gl egl: EGL (glvnd, dlopened) and Mesa's EGL (llvmpipe without a GPU)
+  libegl1 libegl-mesa0 libgl1-mesa-dri  # symx render --gl egl: EGL (glvnd, dlopened), Mesa's EGL and its llvmpipe driver
   python3-torch python3-numpy python3-matplotlib
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
 )

@@ -133,12 +133,20 @@ TEST_F(RenderEglTest, MujocoGlPicksTheBackendAndGlOverridesIt) {
   EXPECT_FALSE(fs::exists(out));
 }
 
-TEST_F(RenderEglTest, EglWithoutAVendorIsOneLineAndAutoFallsBackToOsMesa) {
+TEST_F(RenderEglTest, EglFailuresAreOneLineAndAutoFallsBackToOsMesa) {
   const std::string out = dir_ + "/strip.png";
   auto r = Symx(kNoEglVendor, SmallArgs(out) + " --gl egl");
   EXPECT_EQ(r.status, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("symx render: --gl egl: no EGL display: "));
-  EXPECT_THAT(r.output, HasSubstr("(apt-get install libegl1 libegl-mesa0)"));
+  EXPECT_THAT(r.output, HasSubstr("(apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)"));
+  EXPECT_EQ(Lines(r.output), 1) << r.output;
+  EXPECT_FALSE(fs::exists(out));
+  // Mesa's EGL without its DRI driver (swrast_dri.so, libgl1-mesa-dri): eglInitialize fails,
+  // and Mesa's own warnings are kept off stderr
+  r = Symx("LIBGL_DRIVERS_PATH=/nonexistent ", SmallArgs(out) + " --gl egl");
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--gl egl: no EGL display: EGL surfaceless Mesa: eglInitialize failed (EGL_NOT_INITIALIZED)"));
+  EXPECT_THAT(r.output, HasSubstr("libgl1-mesa-dri)"));
   EXPECT_EQ(Lines(r.output), 1) << r.output;
   EXPECT_FALSE(fs::exists(out));
   // auto: EGL fails, OSMesa draws; MuJoCo's GL loader must then use OSMesa's

@@ -6,6 +6,7 @@
 #include <dlfcn.h>
 
 #include <cstdint>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -31,7 +32,8 @@ constexpr EGLenum kPlatformDevice = 0x313F, kPlatformSurfacelessMesa = 0x31DD;
 constexpr unsigned kGlRenderer = 0x1F01;
 const Handle kNoHandle = nullptr;  // EGL_NO_DISPLAY, EGL_NO_CONTEXT, EGL_NO_SURFACE, EGL_DEFAULT_DISPLAY
 
-const char* const kPackages = "(apt-get install libegl1 libegl-mesa0)";
+// libgl1-mesa-dri: Mesa's EGL finds llvmpipe in swrast_dri.so (libegl-mesa0 does not depend on it)
+const char* const kPackages = "(apt-get install libegl1 libegl-mesa0 libgl1-mesa-dri)";
 
 struct Egl {
   void* lib = nullptr;
@@ -62,6 +64,8 @@ void Resolve(void* lib, const char* name, F* f) {
 const Egl& LoadEgl() {
   static const Egl api = [] {
     Egl a;
+    // Mesa's EGL would print its own warnings to stderr before our one line
+    setenv("EGL_LOG_LEVEL", "fatal", /*overwrite=*/0);
     a.lib = dlopen("libEGL.so.1", RTLD_NOW | RTLD_LOCAL);
     if (a.lib == nullptr) return a;
     Resolve(a.lib, "eglGetProcAddress", &a.get_proc);
