@@ -1,7 +1,8 @@
 // The GL backends of symx render (render/src/gl_context*.cc): the real
 // binary with --gl and MUJOCO_GL, EGL's pictures against OSMesa's, a real
-// EGL failure (glvnd pointed at no vendor library, as on a machine with
-// libegl1 but without libegl-mesa0), and the one-backend-per-process rule
+// EGL failure (glvnd pointed at no vendor library, as in a container with
+// the loader but no libegl-mesa0 or GPU driver; Mesa's EGL without its DRI
+// driver), and the one-backend-per-process rule
 // in this process. The picture checks themselves run on EGL as
 // RenderTest.*.egl (render_test under MUJOCO_GL=egl).
 #include <gtest/gtest.h>
