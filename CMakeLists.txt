@@ -39,6 +39,13 @@ find_package(Boost 1.74 REQUIRED COMPONENTS filesystem)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# optional: `mpirun -n N symx run|train` across ranks (docs/scale-out.md)
+set(MPI_CXX_SKIP_MPICXX ON)  # MPI's C API only, not its removed C++ bindings
+find_package(MPI QUIET COMPONENTS CXX)
+option(SYMX_WITH_MPI "Build the MPI layer (mpirun -n N symx run|train)" ${MPI_CXX_FOUND})
+if(SYMX_WITH_MPI AND NOT MPI_CXX_FOUND)
+  message(FATAL_ERROR "SYMX_WITH_MPI=ON but no MPI found: apt-get install libopenmpi-dev openmpi-bin")
+endif()
 
 set(SYMX_PLUGIN_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/${SYMX_PLUGIN_DIR_NAME})
 include(cmake/SymxPlugin.cmake)

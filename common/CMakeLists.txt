@@ -13,8 +13,14 @@ add_library(symx_common STATIC
   src/output_lock.cc
   src/worker_pool.cc
   src/progress_line.cc
-  src/share_script.cc)
+  src/share_script.cc
+  src/mpi_world.cc
+  src/mpi_jobs.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp Threads::Threads)
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+if(SYMX_WITH_MPI)  # mpi.h stays inside mpi_world.cc
+  target_link_libraries(symx_common PRIVATE MPI::MPI_CXX)
+  target_compile_definitions(symx_common PRIVATE SYMX_WITH_MPI)
+endif()

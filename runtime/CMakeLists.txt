@@ -66,6 +66,7 @@ add_library(symx_runtime STATIC
   src/provenance.cc
   src/run_plan.cc
   src/run_command.cc
+  src/run_ranks.cc
   src/plugins_command.cc
   src/tasks_command.cc
   src/verifier.cc

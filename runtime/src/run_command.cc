@@ -1,5 +1,6 @@
-// `symx run CONFIG`: the command line's overrides, planning the jobs
-// (run_plan.cc), running them on worker threads, and reporting the results.
+// `symx run CONFIG`: planning the jobs (run_plan.cc), running them on worker
+// threads (and, under mpirun, on the other ranks: run_ranks.cc), and
+// reporting the results.
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,7 +8,9 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <thread>
 
 #include "symx/common/atomic_file.h"
@@ -22,7 +25,9 @@
 #include "symx/runtime/symmetry_set.h"
 #include "symx/common/text_util.h"
 #include "symx/common/worker_pool.h"
+#include "symx/common/mpi_jobs.h"
 #include "run_plan.h"
+#include "run_ranks.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -60,46 +65,6 @@ void RemoveIfFile(const fs::path& path) {
   }
 }
 
-// The command line's overrides of the config: output folder, threads,
-// figures, and a subset of its policies (the baseline kept only if it runs).
-void ApplyOptions(const RunOptions& options, RunConfig& config) {
-  if (!options.output.empty()) {
-    config.output = fs::absolute(options.output).lexically_normal().string();
-    const std::string problem = OutputFolderProblem(options.output, config.output, config.dir);
-    if (!problem.empty()) throw ConfigError("--output: " + problem);
-  }
-  if (options.threads > 0) config.threads = options.threads;
-  if (!options.figures) config.figures = false;
-  if (options.has_seed) config.env.seed = options.seed;
-  if (options.episodes > 0) {
-    config.env.episodes = options.episodes;
-    if (config.env.batch == 0 && options.episodes > kMaxBatch) {
-      throw ConfigError("--episodes " + std::to_string(options.episodes) + ": more than " +
-                        std::to_string(kMaxBatch) + " episodes at once; set env.batch in " + config.file);
-    }
-  }
-  if (options.policies.empty()) return;
-  std::vector<PolicyConfig> kept;
-  for (const std::string& name : options.policies) {
-    for (const auto& k : kept) {
-      if (k.name == name) throw ConfigError(config.file + ": --policy " + name + ": given twice");
-    }
-    auto it = std::find_if(config.policies.begin(), config.policies.end(),
-                           [&](const PolicyConfig& p) { return p.name == name; });
-    if (it == config.policies.end()) {
-      std::vector<std::string> names;
-      for (const auto& p : config.policies) names.push_back(p.name);
-      throw ConfigError(config.file + ": --policy " + name + ": no such policy (have: " + JoinNames(names) + ")");
-    }
-    kept.push_back(*it);
-  }
-  config.policies = std::move(kept);
-  // the summary compares with the baseline only if it ran; else with none
-  bool baseline_kept = false;
-  for (const auto& p : config.policies) baseline_kept = baseline_kept || p.name == config.baseline;
-  if (!baseline_kept) config.baseline.clear();
-}
-
 // What running the jobs left: the first error (empty if none), how many jobs
 // are done (resumed ones included), control steps and seconds.
 struct Execution {
@@ -109,59 +74,87 @@ struct Execution {
   double seconds = 0;
 };
 
-// One job: its own plugin instances (results never depend on which thread ran
-// what before), its episodes, its job file. Throws Interrupted on a signal.
+// One job of this process: its episodes (run_plan.cc), then its job file.
 void RunOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps) {
-  const TaskSpec& spec = config.env.task->spec();
-  const SymmetrySet instances = symmetries.Instantiate();
-  SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, spec.obs_dim, spec.act_dim,
-                        spec.action_low, spec.action_high);
-  policy.set_name(job.policy->name);
-  job.result.episodes = EvaluateJob(*job.model, policy, config.env, &StopRequested(), &steps);
+  EvaluateOneJob(job, config, symmetries, steps);
   WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
   job.done = true;
 }
 
 // Runs the unfinished jobs on config.threads workers; each job writes its job
 // file when it ends. Stops at the first error or a signal (StopRequested).
+// Under mpirun (rank 0 of a distributed world) the other ranks take jobs from
+// the same queue and send their job files here, written as if run here.
 Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const SymmetrySet& symmetries,
-                      bool progress) {
+                      bool progress, MpiWorld& world, std::atomic<bool>& served) {
   const TaskSpec& spec = config.env.task->spec();
   int resumed = 0;
   for (const auto& job : jobs) resumed += job.done;
   const int to_run = static_cast<int>(jobs.size()) - resumed;
-  const int64_t total_steps = static_cast<int64_t>(to_run) * config.env.episodes * spec.episode_steps;
-  ProgressLine line("run", "steps", total_steps, progress);
+  const int64_t job_steps = static_cast<int64_t>(config.env.episodes) * spec.episode_steps;
+  ProgressLine line("run", "steps", to_run * job_steps, progress);
   std::atomic<int64_t>& steps = line.done();
   std::atomic<std::size_t> next{0};
   std::atomic<int> finished{resumed};
   line.set_note([&] { return "jobs " + std::to_string(finished.load()) + "/" + std::to_string(jobs.size()); });
   std::mutex error_mutex;
   std::string first_error;
-  const auto start = std::chrono::steady_clock::now();
-  auto worker = [&](int) {
+  auto fail = [&](const std::string& error) {
+    std::lock_guard<std::mutex> lock(error_mutex);
+    if (first_error.empty()) first_error = error;
+    StopRequested().store(true);
+  };
+  auto job_name = [](const Job& job) {
+    return "job " + job.result.model_set + "/" + fs::path(job.result.model_file).stem().string() + "/" +
+           job.result.policy;
+  };
+  // the next unfinished job, for any rank; -1 when none is left or stopping
+  auto take = [&]() -> int {
     while (!StopRequested().load()) {
       const std::size_t i = next.fetch_add(1);
-      if (i >= jobs.size()) return;
-      Job& job = jobs[i];
-      if (job.done) continue;
+      if (i >= jobs.size()) return -1;
+      if (!jobs[i].done) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  RankZeroJobs remote;
+  remote.take = [&](int* index, std::string*) { return (*index = take()) >= 0; };
+  remote.result = [&](int rank, int index, const std::string& csv) {
+    Job& job = jobs.at(static_cast<std::size_t>(index));
+    WriteFileAtomically(job.file, csv);  // then read back as a resumed run would
+    auto got = ReadJobCsv(job.file, job.fingerprint, spec.metrics);
+    if (!got || static_cast<int>(got->episodes.size()) != config.env.episodes) {
+      RemoveIfFile(job.file);
+      throw std::runtime_error(job_name(job) + ": its result differs from rank 0's plan (rank " +
+                               std::to_string(rank) + " has other model or plugin files, or another symx)");
+    }
+    job.result.episodes = std::move(got->episodes);
+    job.done = true;
+    finished.fetch_add(1);
+    steps.fetch_add(job_steps);
+  };
+  remote.error = [&](int rank, const std::string& error) { fail("rank " + std::to_string(rank) + ": " + error); };
+  const auto start = std::chrono::steady_clock::now();
+  const int serving = world.distributed() ? 1 : 0;  // worker 0 answers the other ranks
+  auto worker = [&](int index) {
+    if (index < serving) {
+      served = true;
+      ServeJobs(world, remote);
+      return;
+    }
+    for (int i = take(); i >= 0; i = take()) {
       try {
-        RunOneJob(job, config, symmetries, steps);
+        RunOneJob(jobs[i], config, symmetries, steps);
         finished.fetch_add(1);
       } catch (const Interrupted&) {
         return;
       } catch (const std::exception& e) {
-        std::lock_guard<std::mutex> lock(error_mutex);
-        if (first_error.empty()) {
-          first_error = "job " + job.result.model_set + "/" + fs::path(job.result.model_file).stem().string() +
-                        "/" + job.result.policy + ": " + e.what();
-        }
-        StopRequested().store(true);
+        fail(job_name(jobs[i]) + ": " + e.what());
         return;
       }
     }
   };
-  WorkerPool pool(std::min(config.threads, std::max(to_run, 0)), &StopRequested(), worker);
+  WorkerPool pool(serving + std::min(config.threads, std::max(to_run, 0)), &StopRequested(), worker);
   pool.Join(&line);
   return {first_error, finished.load(), steps.load(),
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
@@ -205,9 +198,23 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
 int RunCommand(const std::string& config_path, const RunOptions& options) {
   // from the start: a signal while models load stops the run before any job (exit 130)
   const StopOnSignals signals;
+  const std::string missing = MpiWorld::MissingMpi();
+  if (!missing.empty()) {
+    std::fprintf(stderr, "symx run: %s\n", missing.c_str());
+    return 1;
+  }
+  std::unique_ptr<MpiWorld> world;
+  try {
+    world = std::make_unique<MpiWorld>();
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "symx run: %s\n", OneLine(e.what()).c_str());
+    return 1;
+  }
+  if (world->rank() > 0) return RunOtherRank(*world, config_path, options);  // run_ranks.cc
+  std::atomic<bool> served{false};  // the other ranks were started (else they wait to be ended)
   try {
     RunConfig config = LoadRunConfig(config_path);
-    ApplyOptions(options, config);
+    ApplyRunOptions(options, config);
     UseSingleThreadedTorch();
 
     // one run per results folder at a time; held until this function returns
@@ -227,14 +234,15 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
 
     int resumed = 0;
     for (const auto& job : jobs) resumed += job.done;
-    std::printf("symx run: %zu jobs (%zu models, %zu policies, %d episodes each)%s\n", jobs.size(),
-                models.size(), config.policies.size(), config.env.episodes,
+    const std::string ranks = world->distributed() ? " on " + std::to_string(world->size()) + " ranks" : "";
+    std::printf("symx run: %zu jobs (%zu models, %zu policies, %d episodes each)%s%s\n", jobs.size(),
+                models.size(), config.policies.size(), config.env.episodes, ranks.c_str(),
                 resumed ? (", " + std::to_string(resumed) + " already done").c_str() : "");
     std::fflush(stdout);
 
-    const Execution run = ExecuteJobs(jobs, config, symmetries, options.progress);
+    const Execution run = ExecuteJobs(jobs, config, symmetries, options.progress, *world, served);
     if (!run.first_error.empty()) {
-      std::fprintf(stderr, "symx run: %s\n", run.first_error.c_str());
+      std::fprintf(stderr, "symx run: %s\n", OneLine(run.first_error).c_str());
       return 1;
     }
     if (run.finished < static_cast<int>(jobs.size())) {
@@ -245,6 +253,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     ReportResults(config, jobs, run);
     return 0;
   } catch (const std::exception& e) {
+    if (world->distributed() && !served) EndBeforeStart(*world);
     std::fprintf(stderr, "symx run: %s\n", OneLine(e.what()).c_str());
     return 1;
   }

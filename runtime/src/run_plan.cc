@@ -2,10 +2,13 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <mutex>
 #include <set>
 
-#include "symx/runtime/results.h"
 #include "symx/common/sha256.h"
+#include "symx/common/stop_signals.h"
+#include "symx/common/text_util.h"
+#include "symx/runtime/results.h"
 
 namespace symx {
 namespace fs = std::filesystem;
@@ -114,6 +117,54 @@ std::vector<Job> PlanJobs(const RunConfig& config, const SymmetrySet& symmetries
     }
   }
   return jobs;
+}
+
+void ApplyRunOptions(const RunOptions& options, RunConfig& config) {
+  if (!options.output.empty()) {
+    config.output = fs::absolute(options.output).lexically_normal().string();
+    const std::string problem = OutputFolderProblem(options.output, config.output, config.dir);
+    if (!problem.empty()) throw ConfigError("--output: " + problem);
+  }
+  if (options.threads > 0) config.threads = options.threads;
+  if (!options.figures) config.figures = false;
+  if (options.has_seed) config.env.seed = options.seed;
+  if (options.episodes > 0) {
+    config.env.episodes = options.episodes;
+    if (config.env.batch == 0 && options.episodes > kMaxBatch) {
+      throw ConfigError("--episodes " + std::to_string(options.episodes) + ": more than " +
+                        std::to_string(kMaxBatch) + " episodes at once; set env.batch in " + config.file);
+    }
+  }
+  if (options.policies.empty()) return;
+  std::vector<PolicyConfig> kept;
+  for (const std::string& name : options.policies) {
+    for (const auto& k : kept) {
+      if (k.name == name) throw ConfigError(config.file + ": --policy " + name + ": given twice");
+    }
+    auto it = std::find_if(config.policies.begin(), config.policies.end(),
+                           [&](const PolicyConfig& p) { return p.name == name; });
+    if (it == config.policies.end()) {
+      std::vector<std::string> names;
+      for (const auto& p : config.policies) names.push_back(p.name);
+      throw ConfigError(config.file + ": --policy " + name + ": no such policy (have: " + JoinNames(names) + ")");
+    }
+    kept.push_back(*it);
+  }
+  config.policies = std::move(kept);
+  // the summary compares with the baseline only if it ran; else with none
+  bool baseline_kept = false;
+  for (const auto& p : config.policies) baseline_kept = baseline_kept || p.name == config.baseline;
+  if (!baseline_kept) config.baseline.clear();
+}
+
+
+void EvaluateOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps) {
+  const TaskSpec& spec = config.env.task->spec();
+  const SymmetrySet instances = symmetries.Instantiate();
+  SymmetryPolicy policy(instances.CandidatesOf(*job.policy), job.policy->mode, spec.obs_dim, spec.act_dim,
+                        spec.action_low, spec.action_high);
+  policy.set_name(job.policy->name);
+  job.result.episodes = EvaluateJob(*job.model, policy, config.env, &StopRequested(), &steps);
 }
 
 }  // namespace symx

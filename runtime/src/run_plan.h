@@ -1,13 +1,18 @@
-// Planning `symx run`: which jobs (model set x model x policy) a config asks
-// for, the fingerprint that decides whether a finished job file is reused,
-// and the models loaded once for all of them. Internal to runtime/.
+// Planning `symx run`: the command line's overrides, which jobs (model set x
+// model x policy) a config asks for, the fingerprint that decides whether a
+// finished job file is reused, the models loaded once for all of them, and
+// one job's episodes (for every rank, run_command.cc and run_ranks.cc).
+// Internal to runtime/.
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
+#include "symx/runtime/commands.h"
 #include "symx/runtime/evaluator.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
@@ -35,5 +40,14 @@ ModelMap LoadModels(const RunConfig& config);
 // from jobs_dir unless `fresh`.
 std::vector<Job> PlanJobs(const RunConfig& config, const SymmetrySet& symmetries, const ModelMap& models,
                           const std::string& jobs_dir, bool fresh);
+
+// The command line's overrides of the config: output folder, threads,
+// figures, and a subset of its policies (the baseline kept only if it runs).
+void ApplyRunOptions(const RunOptions& options, RunConfig& config);
+
+// One job's episodes into job.result: its own plugin instances (results never
+// depend on which thread or rank ran what before). Throws Interrupted on a
+// signal (StopRequested).
+void EvaluateOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps);
 
 }  // namespace symx
