@@ -3,7 +3,7 @@
 add_library(symx_train STATIC
   src/a2c.cc src/a2c_rollout.cc src/a2c_update.cc src/a2c_evaluate.cc src/a2c_export.cc
   src/batched_mlp.cc
-  src/train_command.cc src/train_config.cc src/train_sidecar.cc src/train_log.cc src/sidecar_json.cc)
+  src/train_command.cc src/train_ranks.cc src/train_config.cc src/train_sidecar.cc src/train_log.cc src/sidecar_json.cc)
 target_include_directories(symx_train PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_train
   PUBLIC symx_envs symx_common symx_task_config

@@ -15,6 +15,7 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <memory>
 #include <mutex>
 #include <stdexcept>
 #include <thread>
@@ -22,6 +23,7 @@
 
 #include "symx/models/a2c.h"
 #include "symx/common/atomic_file.h"
+#include "symx/common/mpi_jobs.h"
 #include "symx/common/progress_line.h"
 #include "symx/common/share_script.h"
 #include "symx/common/stop_signals.h"
@@ -30,6 +32,7 @@
 #include "hyperparameters.h"
 #include "train_config.h"
 #include "train_log.h"
+#include "train_ranks.h"
 #include "train_sidecar.h"
 
 namespace fs = std::filesystem;
@@ -118,8 +121,11 @@ std::vector<Chunk> MakeChunks(const std::vector<uint64_t>& todo, int ensemble, i
   return chunks;
 }
 
-// The .csv, .pt and .json of every model of a trained ensemble.
-void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall) {
+// The .csv, .pt and .json of every model of a trained ensemble, written into
+// `folder` (the output folder; on a rank other than 0, a folder of its own
+// whose files go to rank 0: then `out` gets their names and the summary lines).
+void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall, const std::string& folder,
+                 EnsembleFiles* out = nullptr) {
   const TrainConfig& c = run.c;
   std::vector<double> eval_return;
   const std::vector<double> eval = ens.Evaluate(c.eval_episodes, &eval_return);
@@ -127,30 +133,40 @@ void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall) {
     SidecarResults r;
     r.seed = ens.seed(i);
     const fs::path base = fs::path(c.output) / ModelStem(r.seed);
+    const fs::path written = fs::path(folder) / ModelStem(r.seed);
     const auto& eps = ens.episodes(i);
     r.train_success = WindowSuccess(eps, eps.size(), kLogWindow);
     r.train_return = WindowReturn(eps, eps.size(), kLogWindow);
     if (c.log) {
-      WriteFileAtomically(base.string() + ".csv", TrainingLogCsv(eps, c.task->spec().episode_steps));
+      WriteFileAtomically(written.string() + ".csv", TrainingLogCsv(eps, c.task->spec().episode_steps));
+      if (out != nullptr) out->files.emplace_back(ModelStem(r.seed) + ".csv", "");
     }
-    ens.Export(i, base.string() + ".pt");
+    ens.Export(i, written.string() + ".pt");
+    if (out != nullptr) out->files.emplace_back(ModelStem(r.seed) + ".pt", "");
     r.steps = ens.steps_per_model();
     r.episodes = eps.size();
     r.eval_success = eval[i];
     r.eval_return = eval_return[i];
     r.ensemble_size = ens.num_models();
     r.ensemble_wall_time_s = wall;
-    WriteFileAtomically(base.string() + ".json", SidecarJson(c, run.run_key, r));
+    WriteFileAtomically(written.string() + ".json", SidecarJson(c, run.run_key, r));
+    if (out != nullptr) out->files.emplace_back(ModelStem(r.seed) + ".json", "");
+    std::string line = fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt", r.seed,
+                                   100.0 * eval[i], 100.0 * r.train_success, base.string());
+    if (out != nullptr) {
+      out->lines.push_back(std::move(line));
+      continue;
+    }
     std::lock_guard<std::mutex> lock(run.mutex);
     run.models_done.fetch_add(1);
-    run.summary.push_back(fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt",
-                                      r.seed, 100.0 * eval[i], 100.0 * r.train_success, base.string()));
+    run.summary.push_back(std::move(line));
   }
 }
 
 // Trains one chunk as an ensemble and writes its models; throws Stop when
 // asked to stop or when another thread failed.
-void TrainChunk(TrainRun& run, const Chunk& chunk) {
+void TrainChunk(TrainRun& run, const Chunk& chunk, const std::string& folder,
+                EnsembleFiles* out = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   A2CEnsemble ens(chunk.seeds, run.c.hp, run.c.task);
   const int64_t m = ens.num_models();
@@ -164,7 +180,7 @@ void TrainChunk(TrainRun& run, const Chunk& chunk) {
     }
   });
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  WriteModels(run, ens, wall);
+  WriteModels(run, ens, wall, folder, out);
 }
 
 // A training thread: chunks until none is left, a stop or a failure.
@@ -177,7 +193,7 @@ void Worker(TrainRun& run) {
         if (run.next_chunk >= run.chunks.size() || run.failed || StopRequested().load()) return;
         chunk = run.chunks[run.next_chunk++];
       }
-      TrainChunk(run, chunk);
+      TrainChunk(run, chunk, run.c.output);
     }
   } catch (const Stop&) {
   } catch (const std::exception& e) {
@@ -192,18 +208,94 @@ void Worker(TrainRun& run) {
 // Runs the workers on the pool symx run uses (runtime/worker_pool.h: always
 // joined), with its progress line. A thread that cannot be
 // created stops the run: the ones already started see `failed`, finish their
-// current update batch and are joined. Returns that error, or "".
-std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line) {
-  if (run.chunks.empty()) return "";
+// current update batch and are joined. Returns that error, or "". Under
+// mpirun, worker 0 hands chunks to the other ranks and writes what they send.
+std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line, MpiWorld& world) {
+  if (run.chunks.empty() && !world.distributed()) return "";
   run.env_steps_done = &line.done();
+  RankZeroJobs remote;
+  remote.take = [&](int* index, std::string* seeds) {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    if (run.next_chunk >= run.chunks.size() || run.failed || StopRequested().load()) return false;
+    *index = static_cast<int>(run.next_chunk);
+    *seeds = SeedsText(run.chunks[run.next_chunk++].seeds);
+    return true;
+  };
+  remote.result = [&](int, int index, const std::string& message) {
+    const EnsembleFiles files = UnpackEnsembleFiles(message);
+    for (const auto& [name, data] : files.files) WriteFileAtomically((fs::path(run.c.output) / name).string(), data);
+    const int64_t models = static_cast<int64_t>(run.chunks.at(static_cast<std::size_t>(index)).seeds.size());
+    *run.env_steps_done += models * run.updates * run.c.hp.n_envs * run.c.hp.n_steps;
+    std::lock_guard<std::mutex> lock(run.mutex);
+    for (const auto& l : files.lines) run.summary.push_back(l);
+    run.models_done.fetch_add(files.lines.size());
+  };
+  remote.error = [&](int rank, const std::string& error) {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    if (!run.failed) {
+      run.first_error = "rank " + std::to_string(rank) + ": " + OneLine(error);
+      run.failed = true;
+    }
+  };
+  const int serving = world.distributed() ? 1 : 0;
   try {
-    WorkerPool pool(threads, &run.failed, [&](int) { Worker(run); });
+    WorkerPool pool(serving + (run.chunks.empty() ? 0 : threads), &run.failed, [&](int index) {
+      if (index < serving) {
+        ServeJobs(world, remote);
+      } else {
+        Worker(run);
+      }
+    });
     pool.Join(&line);
   } catch (const std::exception& e) {
     run.failed = true;
     return std::string("threads: ") + e.what() + "; lower threads";
   }
   return "";
+}
+
+// A rank other than 0 under mpirun: the same config; chunks (whole ensembles,
+// grouped as a one-process run groups them) from rank 0, trained here into a
+// folder of this process and sent to rank 0 as files. Prints nothing.
+int TrainOtherRank(MpiWorld& world, const std::string& config_path) {
+  TrainConfig c;
+  std::string setup_error;
+  std::string folder;
+  try {
+    c = ParseConfig(config_path);
+    char pattern[] = "/tmp/symx-train-rank-XXXXXX";
+    if (mkdtemp(pattern) == nullptr) throw std::runtime_error(std::string("cannot make a folder in /tmp: ") + std::strerror(errno));
+    folder = pattern;
+  } catch (const std::exception& e) {
+    setup_error = OneLine(e.what());
+  }
+  TrainRun run(c);
+  const int64_t per_update = static_cast<int64_t>(c.hp.n_envs) * c.hp.n_steps;
+  run.updates = per_update > 0 ? (c.steps + per_update - 1) / per_update : 0;
+  run.run_key = setup_error.empty() ? RunKey(c, run.updates * per_update) : "";
+  std::atomic<int64_t> steps{0};
+  run.env_steps_done = &steps;
+  auto work = [&](int, const std::string& seeds, std::string* message) {
+    Chunk chunk;
+    chunk.seeds = ParseSeeds(seeds);
+    EnsembleFiles files;
+    try {
+      TrainChunk(run, chunk, folder, &files);
+    } catch (const Stop&) {
+      return false;
+    }
+    for (auto& [name, data] : files.files) {
+      const std::string path = (fs::path(folder) / name).string();
+      data = ReadFile(path);
+      fs::remove(path);
+    }
+    *message = PackEnsembleFiles(files);
+    return true;
+  };
+  const int status = WorkForRankZero(world, std::max(1, c.threads), work, setup_error);
+  std::error_code ec;
+  if (!folder.empty()) fs::remove_all(folder, ec);
+  return status;
 }
 
 // learning_curves.png from the folder's training logs (scripts/learning_curves.py);
@@ -222,15 +314,31 @@ void DrawLearningCurves(const std::string& folder) {
 
 int RunTrainCommand(const std::string& config_path, bool show_progress) {
   const StopOnSignals signals;
+  if (!MpiWorld::MissingMpi().empty()) {
+    std::cerr << "symx train: " << MpiWorld::MissingMpi() << "\n";
+    return 1;
+  }
+  std::unique_ptr<MpiWorld> world;
+  try {
+    world = std::make_unique<MpiWorld>();
+  } catch (const std::exception& e) {
+    std::cerr << "symx train: " << OneLine(e.what()) << "\n";
+    return 1;
+  }
+  if (world->rank() > 0) return TrainOtherRank(*world, config_path);
   TrainConfig c;
   try {
     c = ParseConfig(config_path);
   } catch (const std::exception& e) {
     std::string what = e.what();
     std::cerr << "symx train: " << OneLine(what) << "\n";
+    if (world->distributed()) EndBeforeStart(*world);
     return 1;
   }
-  if (!PrepareOutput(c)) return 1;
+  if (!PrepareOutput(c)) {
+    if (world->distributed()) EndBeforeStart(*world);
+    return 1;
+  }
 
   const int64_t per_update = static_cast<int64_t>(c.hp.n_envs) * c.hp.n_steps;
   TrainRun run(c);
@@ -246,7 +354,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   line.set_note([&run, n = todo.size()] {
     return "models " + std::to_string(run.models_done.load()) + "/" + std::to_string(n) + " written";
   });
-  const std::string thread_error = RunWorkers(run, threads, line);
+  const std::string thread_error = RunWorkers(run, threads, line, *world);
   if (!thread_error.empty()) {
     std::cerr << "symx train: " << c.file << ": " << OneLine(thread_error) << "\n";
     return 1;
@@ -263,8 +371,9 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   std::sort(run.summary.begin(), run.summary.end());
   for (const auto& line : run.summary) std::cout << line << "\n";
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads) -> {}\n",
-                           todo.size(), steps, total, threads, c.output);
+  const std::string ranks = world->distributed() ? fmt::format(" on {} ranks", world->size()) : "";
+  std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads{}) -> {}\n",
+                           todo.size(), steps, total, threads, ranks, c.output);
   if (c.log && c.figures) DrawLearningCurves(c.output);
   return 0;
 }
