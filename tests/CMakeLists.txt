@@ -197,3 +197,19 @@ target_include_directories(sb3_import_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/s
 target_compile_definitions(sb3_import_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>"
   SYMX_SB3_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data/sb3")
 add_dependencies(sb3_import_test symx)
+
+# mpirun -n 2 and -n 3 against one process, byte for byte; a rank killed
+# mid-run; ranks with other files (docs/scale-out.md). Not in the sanitizer
+# build: OpenMPI itself is not instrumented and trips ASan's interceptors.
+if(SYMX_WITH_MPI AND NOT SYMX_SANITIZE)
+  foreach(mode run train kill errors)
+    add_test(NAME mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+    set_tests_properties(mpi_${mode} PROPERTIES TIMEOUT 300 PROCESSORS 2
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+elseif(NOT SYMX_WITH_MPI)
+  # a build without MPI, started as if by mpirun: one line saying how to get MPI
+  add_test(NAME mpi_missing COMMAND $<TARGET_FILE:symx> run no_such.yaml)
+  set_tests_properties(mpi_missing PROPERTIES ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
+    PASS_REGULAR_EXPRESSION "^symx run: started by mpirun for 2 ranks, but this symx was built without MPI; install it \\(apt-get install libopenmpi-dev openmpi-bin\\) and rebuild")
+endif()

@@ -64,7 +64,7 @@ int WorkForRankZero(MpiWorld& world, int threads,
                     const std::string& setup_error) {
   int tag = 0;
   world.Receive(0, -1, nullptr, &tag);  // kStart or kEnd
-  if (tag == kEnd) return 1;
+  if (tag == kEnd) return 0;  // rank 0 says why, and its exit status is the run's
   std::atomic<bool> failed{false}, reported{false};  // reported: the one error rank 0 hears of
   auto report = [&](const std::string& error) {
     failed = true;
@@ -101,7 +101,9 @@ int WorkForRankZero(MpiWorld& world, int threads,
     }
   }
   world.Send(0, kDone, "");
-  return failed.load() ? 1 : 0;
+  // rank 0 reports the error and ends with 1; a rank ending with 1 first
+  // would have mpirun kill rank 0 before it says why
+  return 0;
 }
 
 }  // namespace symx

@@ -11,7 +11,7 @@
 
 namespace symx {
 
-// 0, or 1 after an error (sent to rank 0, which prints it). Prints nothing.
+// 0: errors go to rank 0, which prints them and exits with 1. Prints nothing.
 int RunOtherRank(MpiWorld& world, const std::string& config_path, const RunOptions& options);
 
 }  // namespace symx

@@ -34,7 +34,8 @@ void EndBeforeStart(MpiWorld& world);
 // work returns false when stopped (a signal): that thread asks for no more.
 // The first exception is sent to rank 0 as this rank's error and ends its
 // threads; so is a non-empty setup_error (this rank could not load the run),
-// at once. Returns 0, or 1 after an error or when rank 0 ended before start.
+// at once. Returns 0 even then: rank 0 reports every error and exits with 1
+// (a rank exiting with 1 first would have mpirun kill rank 0 before it says why).
 int WorkForRankZero(MpiWorld& world, int threads,
                     const std::function<bool(int index, const std::string& payload, std::string* result)>& work,
                     const std::string& setup_error = "");
