@@ -14,6 +14,7 @@ packages=(
   libosmesa6-dev ffmpeg               # symx render: MuJoCo offscreen into OSMesa (dlopened), video encoding
   python3-torch python3-numpy python3-matplotlib
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
+  libopenmpi-dev openmpi-bin          # mpirun -n N symx run|train (docs/scale-out.md; optional at build time)
 )
 
 missing=()

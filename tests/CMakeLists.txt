@@ -199,8 +199,8 @@ target_compile_definitions(sb3_import_test PRIVATE SYMX_BINARY="$<TARGET_FILE:sy
 add_dependencies(sb3_import_test symx)
 
 # mpirun -n 2 and -n 3 against one process, byte for byte; a rank killed
-# mid-run; ranks with other files (docs/scale-out.md). Not in the sanitizer
-# build: OpenMPI itself is not instrumented and trips ASan's interceptors.
+# mid-run; ranks with other files (docs/scale-out.md). The sanitizer build
+# has no MPI by default (OpenMPI is not instrumented): there, mpi_missing.
 if(SYMX_WITH_MPI AND NOT SYMX_SANITIZE)
   foreach(mode run train kill errors)
     add_test(NAME mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})

@@ -247,7 +247,9 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
     }
     if (run.finished < static_cast<int>(jobs.size())) {
       std::fprintf(stderr, "symx run: interrupted; %d of %zu jobs finished and kept in %s; resume with: %s\n",
-                   run.finished, jobs.size(), jobs_dir.c_str(), ResumeCommand(config_path, options).c_str());
+                   run.finished, jobs.size(), jobs_dir.c_str(),
+                   ((world->distributed() ? "mpirun -n " + std::to_string(world->size()) + " " : std::string()) +
+                    ResumeCommand(config_path, options)).c_str());
       return kExitInterrupted;
     }
     ReportResults(config, jobs, run);
