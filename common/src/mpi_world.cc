@@ -23,11 +23,16 @@ int LaunchedSize() {
 
 }  // namespace
 
-std::string MpiWorld::MissingMpi() {
+std::string MpiWorld::MissingMpi(bool* quiet) {
+  *quiet = false;
 #ifdef SYMX_WITH_MPI
   return "";
 #else
   if (LaunchedSize() <= 1) return "";
+  for (const char* name : {"OMPI_COMM_WORLD_RANK", "PMI_RANK", "PMIX_RANK"}) {
+    const char* value = std::getenv(name);
+    if (value != nullptr && *value != '\0' && std::string(value) != "0") *quiet = true;
+  }
   return "started by mpirun for " + std::to_string(LaunchedSize()) +
          " ranks, but this symx was built without MPI; install it (apt-get install libopenmpi-dev "
          "openmpi-bin) and rebuild (cmake finds it; SYMX_WITH_MPI=ON)";

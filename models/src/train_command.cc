@@ -314,8 +314,10 @@ void DrawLearningCurves(const std::string& folder) {
 
 int RunTrainCommand(const std::string& config_path, bool show_progress) {
   const StopOnSignals signals;
-  if (!MpiWorld::MissingMpi().empty()) {
-    std::cerr << "symx train: " << MpiWorld::MissingMpi() << "\n";
+  bool quiet = false;
+  const std::string missing = MpiWorld::MissingMpi(&quiet);
+  if (!missing.empty()) {
+    if (!quiet) std::cerr << "symx train: " << missing << "\n";
     return 1;
   }
   std::unique_ptr<MpiWorld> world;

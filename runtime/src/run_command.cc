@@ -198,9 +198,10 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
 int RunCommand(const std::string& config_path, const RunOptions& options) {
   // from the start: a signal while models load stops the run before any job (exit 130)
   const StopOnSignals signals;
-  const std::string missing = MpiWorld::MissingMpi();
+  bool quiet = false;
+  const std::string missing = MpiWorld::MissingMpi(&quiet);
   if (!missing.empty()) {
-    std::fprintf(stderr, "symx run: %s\n", missing.c_str());
+    if (!quiet) std::fprintf(stderr, "symx run: %s\n", missing.c_str());
     return 1;
   }
   std::unique_ptr<MpiWorld> world;

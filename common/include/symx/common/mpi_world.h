@@ -24,7 +24,9 @@ class MpiWorld {
 
   // "" unless this process was started by mpirun for more than one rank and
   // symx was built without MPI: then one line saying how to get it.
-  static std::string MissingMpi();
+  // `quiet` is set on ranks other than 0 (from the launcher's environment), so
+  // that one rank says it.
+  static std::string MissingMpi(bool* quiet);
 
   // Messages of bytes; safe to call from several threads. Receive waits
   // (polling, so a waiting rank leaves its cores to the others) for the next
