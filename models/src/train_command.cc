@@ -238,9 +238,11 @@ std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line, MpiWorld&
     }
   };
   const int serving = world.distributed() ? 1 : 0;
+  std::atomic<bool> served{false};  // else the other ranks wait to be ended
   try {
     WorkerPool pool(serving + (run.chunks.empty() ? 0 : threads), &run.failed, [&](int index) {
       if (index < serving) {
+        served = true;
         ServeJobs(world, remote);
       } else {
         Worker(run);
@@ -249,6 +251,7 @@ std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line, MpiWorld&
     pool.Join(&line);
   } catch (const std::exception& e) {
     run.failed = true;
+    if (world.distributed() && !served) EndBeforeStart(world);
     return std::string("threads: ") + e.what() + "; lower threads";
   }
   return "";
