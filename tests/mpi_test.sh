@@ -97,17 +97,19 @@ train)
 kill)
   # rank 1 of 3 is killed once some jobs are done: the finished ones stay in
   # jobs/, and a run with 2 ranks does only the rest
-  run_config 12 150
-  total=36
+  run_config 20 200
+  total=60
   "${mpi[@]}" -n 3 "$symx" run --no-progress -o killed run.yaml > killed.log 2>&1 &
   mpirun_pid=$!
-  for _ in $(seq 600); do
-    [ "$(ls killed/jobs 2>/dev/null | grep -c '\.csv$')" -ge 2 ] && break
-    sleep 0.1
-  done
   victim=""
-  for p in $(pgrep -P $mpirun_pid); do
-    grep -qz '^OMPI_COMM_WORLD_RANK=1$' /proc/$p/environ 2>/dev/null && victim=$p
+  for _ in $(seq 1200); do
+    if [ -z "$victim" ]; then  # rank 1, found before the jobs start so that the kill is quick
+      for p in $(pgrep -P $mpirun_pid); do
+        grep -qz '^OMPI_COMM_WORLD_RANK=1$' /proc/$p/environ 2>/dev/null && victim=$p
+      done
+    fi
+    [ -n "$victim" ] && [ "$(ls killed/jobs 2>/dev/null | grep -c '\.csv$')" -ge 2 ] && break
+    sleep 0.05
   done
   [ -n "$victim" ] && kill -9 "$victim"
   wait $mpirun_pid

@@ -267,7 +267,9 @@ int TrainOtherRank(MpiWorld& world, const std::string& config_path) {
   try {
     c = ParseConfig(config_path);
     char pattern[] = "/tmp/symx-train-rank-XXXXXX";
-    if (mkdtemp(pattern) == nullptr) throw std::runtime_error(std::string("cannot make a folder in /tmp: ") + std::strerror(errno));
+    if (mkdtemp(pattern) == nullptr) {
+      throw std::runtime_error(std::string("cannot make a folder in /tmp: ") + std::strerror(errno));
+    }
     folder = pattern;
   } catch (const std::exception& e) {
     setup_error = OneLine(e.what());
