@@ -198,6 +198,11 @@ target_compile_definitions(sb3_import_test PRIVATE SYMX_BINARY="$<TARGET_FILE:sy
   SYMX_SB3_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data/sb3")
 add_dependencies(sb3_import_test symx)
 
+# the train messages between ranks, and a world of one without mpirun (any build)
+symx_add_test(mpi_messages_test SOURCES mpi_messages_test.cc ${PROJECT_SOURCE_DIR}/models/src/train_ranks.cc
+  LIBS symx_common)
+target_include_directories(mpi_messages_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
+
 # mpirun -n 2 and -n 3 against one process, byte for byte; a rank killed
 # mid-run; ranks with other files (docs/scale-out.md). The sanitizer build
 # has no MPI by default (OpenMPI is not instrumented): there, mpi_missing.

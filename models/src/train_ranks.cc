@@ -59,6 +59,10 @@ std::string SeedsText(const std::vector<uint64_t>& seeds) {
 }
 
 std::vector<uint64_t> ParseSeeds(const std::string& text) {
+  // digits and spaces only: a stream reads "-1" as 2^64 - 1
+  if (text.find_first_not_of("0123456789 ") != std::string::npos) {
+    throw std::runtime_error("a malformed list of seeds: '" + text + "'");
+  }
   std::istringstream in(text);
   std::vector<uint64_t> seeds;
   uint64_t seed = 0;
