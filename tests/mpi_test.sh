@@ -93,6 +93,21 @@ train)
       { fail "mpirun -n $n train: other summary lines"; same=0; }
     [ $same = 1 ] && pass "mpirun -n $n symx train = one process"
   done
+  # resume across rank counts: two models gone from the 3-rank folder, retrained under 2
+  # ranks, as one process retrains them in its own folder
+  rm t1/out/a2c_seed001.* t1/out/a2c_seed004.* t3/out/a2c_seed001.* t3/out/a2c_seed004.*
+  (cd t1 && "$symx" train --no-progress train.yaml) > r1.log 2>&1 || fail "one process resume: $(cat r1.log)"
+  (cd t3 && "${mpi[@]}" -n 2 "$symx" train --no-progress train.yaml) > r3.log 2>&1 || fail "resume: $(cat r3.log)"
+  grep -q "^train: 3 of 5 models already trained" r3.log || fail "resume under 2 ranks: $(head -1 r3.log)"
+  same=1
+  for f in $(ls t1/out); do
+    case $f in
+      *.json) cmp -s <(grep -v ensemble_wall_time_s t1/out/$f) <(grep -v ensemble_wall_time_s t3/out/$f) ;;
+      *) cmp -s t1/out/$f t3/out/$f ;;
+    esac || { fail "resumed train: $f differs"; same=0; }
+  done
+  [ "$(ls t3/out | wc -l)" = 15 ] || { fail "resumed under 2 ranks: $(ls t3/out | wc -l) files"; same=0; }
+  [ $same = 1 ] && pass "3 ranks, resumed under 2 = one process resumed"
   ;;
 kill)
   # rank 1 of 3 is killed once some jobs are done: the finished ones stay in
