@@ -33,8 +33,10 @@ std::string MpiWorld::MissingMpi(bool* quiet) {
     const char* value = std::getenv(name);
     if (value != nullptr && *value != '\0' && std::string(value) != "0") *quiet = true;
   }
-  return "started by mpirun for " + std::to_string(LaunchedSize()) +
-         " ranks, but this symx was built without MPI; install it (apt-get install libopenmpi-dev "
+  const bool sized = std::getenv("OMPI_COMM_WORLD_SIZE") || std::getenv("PMI_SIZE") || std::getenv("PMIX_SIZE");
+  return (sized ? "started by mpirun for " + std::to_string(LaunchedSize()) + " ranks"
+                : std::string("started by an MPI launcher")) +
+         ", but this symx was built without MPI; install it (apt-get install libopenmpi-dev "
          "openmpi-bin) and rebuild (cmake finds it; SYMX_WITH_MPI=ON)";
 #endif
 }
