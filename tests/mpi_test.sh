@@ -155,6 +155,14 @@ errors)
     > missing.log 2>&1 && fail "a rank without its config: exit 0"
   grep -q "^symx run: rank 1: on .*: nosuch.yaml" missing.log && pass "a rank that cannot load its config is one line naming it" ||
     fail "missing config on rank 1: $(cat missing.log)"
+  # a rank bound to one core but given two threads is warned about, once
+  if [ "$(nproc)" -ge 2 ]; then
+    mpirun --bind-to core -n 2 "$symx" run --no-progress -j 2 -o bound run.yaml > bound.log 2>&1 || fail "bound: $(cat bound.log)"
+    mpirun --bind-to none -n 2 "$symx" run --no-progress -j 2 -o free run.yaml > free.log 2>&1 || fail "free: $(cat free.log)"
+    [ "$(grep -c '^symx run: warning: rank 0 may use 1 core but runs 2 threads (mpirun binds ranks to cores); give mpirun --bind-to none, or fewer threads$' bound.log)" = 1 ] &&
+      ! grep -q warning free.log && pass "a rank bound to fewer cores than its threads: one warning" ||
+      fail "binding warning: $(cat bound.log free.log)"
+  fi
   # rank 0 cannot load: the other ranks end without a word
   "${mpi[@]}" -n 2 "$symx" run --no-progress nosuch.yaml > none.log 2>&1 && fail "no config: exit 0"
   [ "$(grep -c '^symx run: nosuch.yaml' none.log)" = 1 ] && pass "no config: one line, from rank 0" || fail "no config: $(cat none.log)"

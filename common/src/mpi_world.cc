@@ -1,5 +1,7 @@
 #include "symx/common/mpi_world.h"
 
+#include <sched.h>
+
 #include <chrono>
 #include <cstdlib>
 #include <stdexcept>
@@ -39,6 +41,16 @@ std::string MpiWorld::MissingMpi(bool* quiet) {
          ", but this symx was built without MPI; install it (apt-get install libopenmpi-dev "
          "openmpi-bin) and rebuild (cmake finds it; SYMX_WITH_MPI=ON)";
 #endif
+}
+
+std::string MpiWorld::BindingWarning(int threads) const {
+  cpu_set_t cpus;
+  CPU_ZERO(&cpus);
+  if (!distributed() || sched_getaffinity(0, sizeof cpus, &cpus) != 0) return "";
+  const int cores = CPU_COUNT(&cpus);
+  if (cores >= threads) return "";
+  return "warning: rank 0 may use " + std::to_string(cores) + (cores == 1 ? " core" : " cores") + " but runs " +
+         std::to_string(threads) + " threads (mpirun binds ranks to cores); give mpirun --bind-to none, or fewer threads";
 }
 
 #ifdef SYMX_WITH_MPI

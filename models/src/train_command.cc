@@ -356,6 +356,8 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   const int threads = std::max(1, std::min<int>(c.threads, static_cast<int>(todo.size())));
   run.chunks = MakeChunks(todo, c.ensemble, threads);
 
+  const std::string binding = world->BindingWarning(threads);
+  if (!binding.empty()) std::cerr << "symx train: " << binding << "\n";
   const auto t0 = std::chrono::steady_clock::now();
   ProgressLine line("train", "env steps", steps * static_cast<int64_t>(todo.size()), show_progress);
   line.set_note([&run, n = todo.size()] {

@@ -240,6 +240,8 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
                 models.size(), config.policies.size(), config.env.episodes, ranks.c_str(),
                 resumed ? (", " + std::to_string(resumed) + " already done").c_str() : "");
     std::fflush(stdout);
+    const std::string binding = world->BindingWarning(config.threads);
+    if (!binding.empty()) std::fprintf(stderr, "symx run: %s\n", binding.c_str());
 
     const Execution run = ExecuteJobs(jobs, config, symmetries, options.progress, *world, served);
     if (!run.first_error.empty()) {

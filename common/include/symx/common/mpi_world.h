@@ -28,6 +28,11 @@ class MpiWorld {
   // that one rank says it.
   static std::string MissingMpi(bool* quiet);
 
+  // Under mpirun (distributed): one warning line if this process may run on
+  // fewer cores than `threads` (OpenMPI binds each of two ranks to one core
+  // unless given --bind-to none); else "".
+  std::string BindingWarning(int threads) const;
+
   // Messages of bytes; safe to call from several threads. Receive waits
   // (polling, so a waiting rank leaves its cores to the others) for the next
   // message from `from` with `tag` (-1: any) and says which it got.
