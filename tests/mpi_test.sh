@@ -148,8 +148,15 @@ errors)
   cp "$src/models/exp1/a2c_seed003.pt" other/a2c_seed001.pt
   "${mpi[@]}" -n 1 "$symx" run --no-progress -j 1 -o mixed run.yaml : -n 1 "$symx" run --no-progress -j 1 -o mixed other.yaml \
     > mixed.log 2>&1 && fail "ranks with different models: exit 0"
-  grep -q "^symx run: rank 1: job exp1/a2c_seed00[01]/[a-z]*: its result differs from rank 0's plan (rank 1 has other model or plugin files, or another symx)$" mixed.log &&
+  grep -q "^symx run: rank 1: its jobs differ from rank 0's (other model or plugin files, another config, or another symx on that node)$" mixed.log &&
     pass "a rank with other model files is an error naming it" || fail "other models: $(cat mixed.log)"
+  # symx train: a rank with other training settings
+  printf 'task: widowx_reach\nstart: fixed\nseeds: [0, 1]\nsteps: 400\noutput: out\nfigures: false\n' > t0.yaml
+  sed 's/steps: 400/steps: 800/' t0.yaml > t1.yaml
+  "${mpi[@]}" -n 1 "$symx" train --no-progress t0.yaml : -n 1 "$symx" train --no-progress t1.yaml > train.log 2>&1 &&
+    fail "ranks with other training settings: exit 0"
+  grep -q "^symx train: t0.yaml: training failed: rank 1: its training settings differ from rank 0's (another config or another symx on that node)$" train.log &&
+    pass "a rank with other training settings is an error naming it" || fail "other settings: $(cat train.log)"
   # a rank that cannot load the run
   "${mpi[@]}" -n 1 "$symx" run --no-progress -o missing run.yaml : -n 1 "$symx" run --no-progress -o missing nosuch.yaml \
     > missing.log 2>&1 && fail "a rank without its config: exit 0"

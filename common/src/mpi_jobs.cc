@@ -14,8 +14,9 @@ namespace {
 
 // Messages: rank 0 -> others: kStart, kEnd (before start), kJob ("INDEX\nPAYLOAD",
 // index -1: none left); others -> rank 0: kAsk, kResult ("INDEX\nRESULT"),
-// kError (a line), kDone (this rank asks no more and sends nothing after).
-enum Tag { kStart = 1, kEnd, kAsk, kJob, kResult, kError, kDone };
+// kError (a line), kHello (its plan, before its first kAsk), kDone (this rank
+// asks no more and sends nothing after).
+enum Tag { kStart = 1, kEnd, kAsk, kJob, kResult, kError, kDone, kHello };
 
 std::string Indexed(int index, const std::string& bytes) { return std::to_string(index) + "\n" + bytes; }
 
@@ -47,6 +48,12 @@ void ServeJobs(MpiWorld& world, const RankZeroJobs& jobs) {
       } catch (const std::exception& e) {
         jobs.error(from, e.what());
       }
+    } else if (tag == kHello) {
+      try {
+        if (jobs.hello) jobs.hello(from, message);
+      } catch (const std::exception& e) {
+        jobs.error(from, e.what());
+      }
     } else if (tag == kError) {
       jobs.error(from, message);
     } else if (tag == kDone) {
@@ -61,7 +68,7 @@ void EndBeforeStart(MpiWorld& world) {
 
 int WorkForRankZero(MpiWorld& world, int threads,
                     const std::function<bool(int, const std::string&, std::string*)>& work,
-                    const std::string& setup_error) {
+                    const std::string& setup_error, const std::string& hello) {
   int tag = 0;
   world.Receive(0, -1, nullptr, &tag);  // kStart or kEnd
   if (tag == kEnd) return 0;  // rank 0 says why, and its exit status is the run's
@@ -70,7 +77,11 @@ int WorkForRankZero(MpiWorld& world, int threads,
     failed = true;
     if (!reported.exchange(true)) world.Send(0, kError, error);
   };
-  if (!setup_error.empty()) report(setup_error);
+  if (!setup_error.empty()) {
+    report(setup_error);
+  } else {
+    world.Send(0, kHello, hello);
+  }
   std::mutex ask;  // one thread at a time asks, so that each reply answers the asker
   auto worker = [&](int) {
     while (!failed.load() && !StopRequested().load()) {

@@ -237,6 +237,12 @@ std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line, MpiWorld&
       run.failed = true;
     }
   };
+  remote.hello = [&](int, const std::string& run_key) {
+    if (run_key != run.run_key) {
+      throw std::runtime_error(
+          "its training settings differ from rank 0's (another config or another symx on that node)");
+    }
+  };
   const int serving = world.distributed() ? 1 : 0;
   std::atomic<bool> served{false};  // else the other ranks wait to be ended
   try {
@@ -297,7 +303,7 @@ int TrainOtherRank(MpiWorld& world, const std::string& config_path) {
     *message = PackEnsembleFiles(files);
     return true;
   };
-  const int status = WorkForRankZero(world, std::max(1, c.threads), work, setup_error);
+  const int status = WorkForRankZero(world, std::max(1, c.threads), work, setup_error, run.run_key);
   std::error_code ec;
   if (!folder.empty()) fs::remove_all(folder, ec);
   return status;

@@ -134,6 +134,12 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
     steps.fetch_add(job_steps);
   };
   remote.error = [&](int rank, const std::string& error) { fail("rank " + std::to_string(rank) + ": " + error); };
+  remote.hello = [&, digest = PlanDigest(jobs)](int, const std::string& plan) {
+    if (plan != digest) {
+      throw std::runtime_error("its jobs differ from rank 0's (other model or plugin files, another config, "
+                               "or another symx on that node)");
+    }
+  };
   const auto start = std::chrono::steady_clock::now();
   const int serving = world.distributed() ? 1 : 0;  // worker 0 answers the other ranks
   auto worker = [&](int index) {

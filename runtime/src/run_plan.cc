@@ -158,6 +158,12 @@ void ApplyRunOptions(const RunOptions& options, RunConfig& config) {
 }
 
 
+std::string PlanDigest(const std::vector<Job>& jobs) {
+  std::string text = std::to_string(jobs.size());
+  for (const auto& job : jobs) text += "|" + job.fingerprint + " " + fs::path(job.file).filename().string();
+  return Sha256Hex(text);
+}
+
 void EvaluateOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps) {
   const TaskSpec& spec = config.env.task->spec();
   const SymmetrySet instances = symmetries.Instantiate();

@@ -45,6 +45,10 @@ std::vector<Job> PlanJobs(const RunConfig& config, const SymmetrySet& symmetries
 // figures, and a subset of its policies (the baseline kept only if it runs).
 void ApplyRunOptions(const RunOptions& options, RunConfig& config);
 
+// Every job's fingerprint and file, in order, as one hash: ranks whose digests
+// differ would compute other results (other config, model or plugin files).
+std::string PlanDigest(const std::vector<Job>& jobs);
+
 // One job's episodes into job.result: its own plugin instances (results never
 // depend on which thread or rank ran what before). Throws Interrupted on a
 // signal (StopRequested).

@@ -19,6 +19,9 @@ struct RankZeroJobs {
   std::function<void(int rank, int index, const std::string& result)> result;
   // a rank failed ("rank N: ..." is up to the handler)
   std::function<void(int rank, const std::string& error)> error;
+  // what a rank says of its plan before it asks for a job (the `hello` of
+  // WorkForRankZero); may throw, which counts as that rank's error; optional
+  std::function<void(int rank, const std::string& hello)> hello;
 };
 
 // Rank 0: starts the other ranks, then answers them until every one has said
@@ -34,10 +37,12 @@ void EndBeforeStart(MpiWorld& world);
 // work returns false when stopped (a signal): that thread asks for no more.
 // The first exception is sent to rank 0 as this rank's error and ends its
 // threads; so is a non-empty setup_error (this rank could not load the run),
-// at once. Returns 0 even then: rank 0 reports every error and exits with 1
-// (a rank exiting with 1 first would have mpirun kill rank 0 before it says why).
+// at once. Otherwise `hello` goes to rank 0 before the first ask (so that rank
+// 0 can check the plans agree even when this rank gets no job). Returns 0 even
+// then: rank 0 reports every error and exits with 1 (a rank exiting with 1
+// first would have mpirun kill rank 0 before it says why).
 int WorkForRankZero(MpiWorld& world, int threads,
                     const std::function<bool(int index, const std::string& payload, std::string* result)>& work,
-                    const std::string& setup_error = "");
+                    const std::string& setup_error, const std::string& hello);
 
 }  // namespace symx
