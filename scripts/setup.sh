@@ -16,6 +16,7 @@ packages=(
   python3-torch python3-numpy python3-matplotlib
   pybind11-dev python3-pybind11 python3-pytest   # the symx Python module (python/) and its tests
   clang libclang-rt-14-dev            # the fuzz targets (libFuzzer) of scripts/fuzz.sh
+  libopenmpi-dev openmpi-bin          # mpirun -n N symx run|train (docs/scale-out.md; optional at build time)
 )
 
 missing=()

@@ -225,3 +225,24 @@ if(TARGET symx_python)
       ENVIRONMENT "PYTHONPATH=${CMAKE_BINARY_DIR}/python;SYMX_BIN=${CMAKE_BINARY_DIR}/bin/symx;SYMX_SOURCE_DIR=${PROJECT_SOURCE_DIR};SYMX_BUILD_DIR=${CMAKE_BINARY_DIR}")
   endforeach()
 endif()
+
+# the train messages between ranks, and a world of one without mpirun (any build)
+symx_add_test(mpi_messages_test SOURCES mpi_messages_test.cc ${PROJECT_SOURCE_DIR}/models/src/train_ranks.cc
+  LIBS symx_common)
+target_include_directories(mpi_messages_test PRIVATE ${PROJECT_SOURCE_DIR}/models/src)
+
+# mpirun -n 2 and -n 3 against one process, byte for byte; a rank killed
+# mid-run; ranks with other files (docs/scale-out.md). The sanitizer build
+# has no MPI by default (OpenMPI is not instrumented): there, mpi_missing.
+if(SYMX_WITH_MPI AND NOT SYMX_SANITIZE)
+  foreach(mode run train kill errors)
+    add_test(NAME mpi_${mode} COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR} ${mode})
+    set_tests_properties(mpi_${mode} PROPERTIES TIMEOUT 300 PROCESSORS 2
+      ENVIRONMENT "OMPI_ALLOW_RUN_AS_ROOT=1;OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1")
+  endforeach()
+elseif(NOT SYMX_WITH_MPI)
+  # a build without MPI, started as if by mpirun: one line saying how to get MPI
+  add_test(NAME mpi_missing COMMAND $<TARGET_FILE:symx> run no_such.yaml)
+  set_tests_properties(mpi_missing PROPERTIES ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
+    PASS_REGULAR_EXPRESSION "^symx run: started by mpirun for 2 ranks, but this symx was built without MPI; install it \\(apt-get install libopenmpi-dev openmpi-bin\\) and rebuild")
+endif()
