@@ -273,7 +273,8 @@ TEST_F(PointMassEndToEnd, RunWritesTheTasksMetrics) {
   ASSERT_EQ(r.status, 0) << r.out;
   const std::string episodes = ReadAll(*dir_ + "/results/episodes.csv");
   EXPECT_EQ(episodes.substr(0, episodes.find('\n')),
-            "model_set,model,policy,episode,seed,return,min_distance,final_distance,success,wins,mean_value_gap");
+            "model_set,model,policy,episode,seed,return,min_distance,final_distance,success,wins,mean_value_gap,"
+            "steps,first_success_step,view_share,start_x,start_y,start_goal_x,start_goal_y");
   EXPECT_THAT(ReadAll(*dir_ + "/results/summary.json"), HasSubstr("\"policy\": \"both\""));
   EXPECT_THAT(ReadAll(*dir_ + "/results/config.resolved.yaml"), HasSubstr("task: point_mass"));
   // resumed from its job files: nothing runs twice
