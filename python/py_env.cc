@@ -119,15 +119,24 @@ class PyEnv {
   const TaskSpec& spec() const { return spec_; }
   int num_envs() const { return n_; }
   bool autoreset() const { return autoreset_; }
-  uint64_t seed() const { return seed_; }
-  py::array_t<int64_t> episodes() const {
-    py::array_t<int64_t> out(n_);
-    for (int i = 0; i < n_; ++i) out.mutable_data()[i] = static_cast<int64_t>(episode_[i]);
-    return out;
+  // read under the guard: a step running in another thread (GIL released) moves them
+  uint64_t seed() {
+    Guard guard(this);
+    return seed_;
+  }
+  py::array_t<int64_t> episodes() {
+    Guard guard(this);
+    return EpisodesArray();
   }
   TaskParams options() const { return task_->Options(); }
 
  private:
+  py::array_t<int64_t> EpisodesArray() const {  // the caller holds the guard
+    py::array_t<int64_t> out(n_);
+    for (int i = 0; i < n_; ++i) out.mutable_data()[i] = static_cast<int64_t>(episode_[i]);
+    return out;
+  }
+
   // one call at a time: a TaskBatch is not thread-safe
   struct Guard {
     explicit Guard(PyEnv* env) : lock(env->mutex_, std::try_to_lock) {
@@ -155,7 +164,7 @@ class PyEnv {
   // Gymnasium's vector infos: arrays per key, "_key" masks where they hold
   py::dict Infos(const std::vector<int>& ended) const {
     py::dict d;
-    d["episode_index"] = episodes();
+    d["episode_index"] = EpisodesArray();
     py::array_t<int32_t> steps(n_);
     for (int i = 0; i < n_; ++i) steps.mutable_data()[i] = batch_->step_count(i);
     d["step"] = steps;

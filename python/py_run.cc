@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <functional>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,14 @@
 namespace symx::python {
 namespace fs = std::filesystem;
 namespace {
+
+// symx.run and symx.verify redirect the process's fds 1 and 2 and install
+// signal handlers for their duration: one at a time, whatever the Python
+// threads (taken after the GIL is released, so a waiting call blocks no one).
+std::mutex& CommandMutex() {
+  static std::mutex mutex;
+  return mutex;
+}
 
 // A file descriptor redirected into a memory file for the duration of a call.
 class Capture {
@@ -86,6 +95,7 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
   const std::string config = PathText(config_path);
   RunOptions o;
   o.progress = false;
+  o.single_process = true;  // this process's MPI, if any, is the caller's, not symx's
   o.fresh = fresh;
   if (episodes) {
     if (*episodes < 1) Raise("ConfigError", "--episodes: expected at least 1, got " + std::to_string(*episodes));
@@ -120,6 +130,7 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
       bad_config = true;  // the command reports it; raised as symx.ConfigError
     } catch (const std::exception&) {
     }
+    const std::lock_guard<std::mutex> one_at_a_time(CommandMutex());
     Capture capture_err(2, false);
     Capture capture_out(1, quiet);
     status = RunCommand(config, o);
@@ -164,6 +175,7 @@ py::object Verify(const py::object& config_path, const std::optional<std::string
       bad_config = true;  // the command reports it; raised as symx.ConfigError
     } catch (const std::exception&) {
     }
+    const std::lock_guard<std::mutex> one_at_a_time(CommandMutex());
     Capture capture_err(2, false);
     Capture capture_out(1, true);
     status = VerifyCommand(config, plugin.value_or(""), o);

@@ -157,6 +157,12 @@ errors)
     fail "ranks with other training settings: exit 0"
   grep -q "^symx train: t0.yaml: training failed: rank 1: its training settings differ from rank 0's (another config or another symx on that node)$" train.log &&
     pass "a rank with other training settings is an error naming it" || fail "other settings: $(cat train.log)"
+  # the same settings but no training logs on rank 1: its files would differ from a one-process run's
+  printf 'log: false\n' | cat t0.yaml - > t2.yaml
+  "${mpi[@]}" -n 1 "$symx" train --no-progress t0.yaml : -n 1 "$symx" train --no-progress t2.yaml > nolog.log 2>&1 &&
+    fail "a rank without logs: exit 0"
+  grep -q "^symx train: t0.yaml: training failed: rank 1: its training settings differ from rank 0's" nolog.log &&
+    pass "a rank with log: false is an error naming it" || fail "log: false: $(cat nolog.log)"
   # a rank that cannot load the run
   "${mpi[@]}" -n 1 "$symx" run --no-progress -o missing run.yaml : -n 1 "$symx" run --no-progress -o missing nosuch.yaml \
     > missing.log 2>&1 && fail "a rank without its config: exit 0"

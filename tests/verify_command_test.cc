@@ -182,6 +182,15 @@ TEST_F(VerifyCommandTest, ThreadsGiveTheSameReportAndTheFirstErrorIsOneLine) {
     EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
     EXPECT_THAT(r.err, HasSubstr("plugin 'boom': crashed in transform_obs (SIGSEGV)")) << j;
   }
+  // two that crash: the first in the config's order is the one named, as with one thread
+  const std::string two = Config(
+      "{name: first, library: crashing, isolate: true, params: {fault: abort, in: obs}},"
+      " {name: second, library: crashing, isolate: true, params: {fault: segv, in: obs}}");
+  for (int k = 0; k < 3; ++k) {
+    const Result r = Symx("verify " + two + " --states 5 -j 2", dir_);
+    EXPECT_EQ(r.status, 1) << r.err;
+    EXPECT_THAT(r.err, HasSubstr("plugin 'first': crashed in transform_obs (SIGABRT)")) << r.err;
+  }
 }
 
 // verify: section and --steps: a reflection about a slightly tilted axis is

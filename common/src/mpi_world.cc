@@ -55,8 +55,8 @@ std::string MpiWorld::BindingWarning(int threads) const {
 
 #ifdef SYMX_WITH_MPI
 
-MpiWorld::MpiWorld() {
-  if (LaunchedSize() == 0) return;
+MpiWorld::MpiWorld(bool use_mpi) {
+  if (!use_mpi || LaunchedSize() == 0) return;
   int initialized = 0;
   MPI_Initialized(&initialized);
   if (initialized) throw std::runtime_error("MPI: initialized twice in one process");
@@ -108,7 +108,7 @@ std::string MpiWorld::Receive(int from, int tag, int* source, int* got_tag) {
 
 #else  // a build without MPI: always a world of one
 
-MpiWorld::MpiWorld() {}
+MpiWorld::MpiWorld(bool) {}
 MpiWorld::~MpiWorld() {}
 void MpiWorld::Send(int to, int, const std::string&) {
   throw std::runtime_error("MPI: no rank " + std::to_string(to) + " in a build without MPI");

@@ -85,6 +85,12 @@ bool PrepareOutput(const TrainConfig& c) {
 }
 
 // The seeds to train: those already trained with these settings are kept (resume).
+// What another rank must share with rank 0 to write the same files: the run
+// key (every setting that changes a model) and whether logs are written.
+std::string PlanKey(const TrainConfig& c, const std::string& run_key) {
+  return run_key + (c.log ? "|log" : "|no log");
+}
+
 std::vector<uint64_t> SeedsToTrain(const TrainConfig& c, const std::string& run_key) {
   std::error_code ec;
   std::vector<uint64_t> todo;
@@ -239,7 +245,7 @@ std::string RunWorkers(TrainRun& run, int threads, ProgressLine& line, MpiWorld&
     }
   };
   remote.hello = [&](int, const std::string& run_key) {
-    if (run_key != run.run_key) {
+    if (run_key != PlanKey(run.c, run.run_key)) {
       throw std::runtime_error(
           "its training settings differ from rank 0's (another config or another symx on that node)");
     }
@@ -304,7 +310,7 @@ int TrainOtherRank(MpiWorld& world, const std::string& config_path) {
     *message = PackEnsembleFiles(files);
     return true;
   };
-  const int status = WorkForRankZero(world, std::max(1, c.threads), work, setup_error, run.run_key);
+  const int status = WorkForRankZero(world, std::max(1, c.threads), work, setup_error, PlanKey(c, run.run_key));
   std::error_code ec;
   if (!folder.empty()) fs::remove_all(folder, ec);
   return status;

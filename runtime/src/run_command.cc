@@ -205,14 +205,14 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
   // from the start: a signal while models load stops the run before any job (exit 130)
   const StopOnSignals signals;
   bool quiet = false;
-  const std::string missing = MpiWorld::MissingMpi(&quiet);
+  const std::string missing = options.single_process ? std::string() : MpiWorld::MissingMpi(&quiet);
   if (!missing.empty()) {
     if (!quiet) std::fprintf(stderr, "symx run: %s\n", missing.c_str());
     return 1;
   }
   std::unique_ptr<MpiWorld> world;
   try {
-    world = std::make_unique<MpiWorld>();
+    world = std::make_unique<MpiWorld>(!options.single_process);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "symx run: %s\n", OneLine(e.what()).c_str());
     return 1;

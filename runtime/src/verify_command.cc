@@ -30,21 +30,29 @@ std::vector<VerifyReport> VerifyTargets(const Targets& targets, const SymmetrySe
   std::vector<VerifyReport> reports(n);
   std::atomic<int> next{0};
   std::atomic<bool> stop{false};
+  // the error of the lowest target index (-1: making the instances), as one
+  // thread checking them in order would report: targets below it were all
+  // taken before the stop and run to their end
   std::mutex error_mutex;
+  int error_index = n;
   std::string first_error;
   ProgressLine line("verify", "transforms", n, options.progress && !options.json);
   auto work = [&](int) {
+    int at = -1;
     try {
       const SymmetrySet instances = set.Instantiate();
-      for (int i = next++; i < n && !stop.load(); i = next++) {
+      for (at = next++; at < n && !stop.load(); at = next++) {
         std::vector<const SymmetryTransform*> chain;
-        for (const auto& name : targets[i].second) chain.push_back(&instances.Get(name));
-        reports[i] = VerifySymmetry(targets[i].first, chain, options, task_sets);
+        for (const auto& name : targets[at].second) chain.push_back(&instances.Get(name));
+        reports[at] = VerifySymmetry(targets[at].first, chain, options, task_sets);
         line.done().fetch_add(1);
       }
     } catch (const std::exception& e) {
       std::lock_guard<std::mutex> lock(error_mutex);
-      if (first_error.empty()) first_error = e.what();
+      if (at < error_index) {
+        error_index = at;
+        first_error = e.what();
+      }
       stop = true;
     }
   };

@@ -91,3 +91,41 @@ def test_one_env_refuses_a_second_thread():
         t.join()
     assert not other
     assert refused and refused[0] == "symx.Env is not thread-safe: use one env per thread"
+
+
+def test_runs_from_two_threads_take_turns_and_leave_stderr_working(tmp_path):
+    """symx.run redirects fds 1 and 2 and installs signal handlers while it
+    runs: calls from two threads take turns, each returns its own summary,
+    and the process's stderr is its own again afterwards."""
+    from conftest import write_config
+    config = write_config(tmp_path, episodes=4)
+    results, errors = {}, []
+
+    def run(name):
+        try:
+            results[name] = symx.run(config, out=tmp_path / name, quiet=True)
+        except Exception as e:  # noqa: BLE001 - reported below
+            errors.append(e)
+
+    threads = [threading.Thread(target=run, args=(n,)) for n in ("a", "b", "c")]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert not errors
+    strip = [{k: v for k, v in results[n].items() if k != "provenance"} for n in ("a", "b", "c")]
+    assert strip[0] == strip[1] == strip[2]
+    import os
+    assert not os.readlink("/proc/self/fd/2").startswith("/memfd:"), os.readlink("/proc/self/fd/2")
+
+
+def test_run_in_a_process_that_looks_launched_by_mpirun_stays_single(tmp_path, monkeypatch):
+    """The Python module never starts MPI: under mpirun (or mpi4py) the
+    process's MPI is the caller's. Two runs in one such process both work."""
+    from conftest import write_config
+    monkeypatch.setenv("OMPI_COMM_WORLD_SIZE", "2")
+    monkeypatch.setenv("OMPI_COMM_WORLD_RANK", "0")
+    config = write_config(tmp_path, episodes=2)
+    first = symx.run(config, out=tmp_path / "one", quiet=True)
+    second = symx.run(config, out=tmp_path / "two", quiet=True)
+    assert first["groups"] == second["groups"]

@@ -13,7 +13,9 @@ class MpiWorld {
   // MPI_Init_thread (serialized: any thread may send, one at a time) when this
   // process was started by mpirun or srun and symx was built with MPI.
   // Throws std::runtime_error if MPI cannot start.
-  MpiWorld();
+  // use_mpi false: a world of one whatever the environment (the Python
+  // module, whose process may have MPI of its own).
+  explicit MpiWorld(bool use_mpi = true);
   ~MpiWorld();  // MPI_Finalize if it started MPI
   MpiWorld(const MpiWorld&) = delete;
   MpiWorld& operator=(const MpiWorld&) = delete;

@@ -21,6 +21,7 @@ struct RunOptions {
   int episodes = 0;       // overrides env.episodes (0: keep), like RL Zoo's -n
   bool has_seed = false;  // seed overrides env.seed
   uint64_t seed = 0;
+  bool single_process = false;  // never MPI, even under mpirun (the Python module's symx.run)
 };
 
 int RunCommand(const std::string& config_path, const RunOptions& options);
