@@ -19,6 +19,7 @@
 #include "symx/render/gl_context.h"
 #include "symx/render/offscreen.h"
 #include "symx/render/scene.h"
+#include "render_fixture.h"
 #include "run_shell.h"
 #include "temp_dir.h"
 #include "test_models.h"
@@ -59,20 +60,7 @@ class RenderEglTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = testing::MakeTempDir();
-    fs::create_directories(dir_ + "/models");
-    // as in render_test: the base turns and the arm bends, so the frames change
-    std::vector<float> value_w(kObsDim, 0.0f);
-    value_w[1] = -1.0f;
-    testing::SaveLinearModel(dir_ + "/models/m0.pt", value_w, 0.0f,
-                             std::vector<float>(kActDim * kObsDim, 0.0f), {2.0f, 1.0f, -1.0f, 0.5f, 0.0f, 0.0f});
-    config_ = testing::WriteText(dir_ + "/render.yaml",
-                                 "env: {task: widowx_reach, start: fixed, episodes: 5, seed: 7}\n"
-                                 "models: {set: models/*.pt}\n"
-                                 "plugin_path: [" SYMX_PLUGIN_BUILD_DIR "]\n"
-                                 "plugins: [{name: reflect_y, library: reflection, "
-                                 "params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}]\n"
-                                 "policies: {base: {candidates: []}, reflection: {candidates: [reflect_y]}}\n"
-                                 "output: out\n");
+    config_ = testing::WriteRenderFixture(dir_);  // tests/support/render_fixture.h
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -27,6 +27,7 @@
 #include "symx/runtime/symmetry_set.h"
 #include "temp_dir.h"
 #include "test_models.h"
+#include "render_fixture.h"
 #include "run_shell.h"
 
 namespace symx {
@@ -73,21 +74,7 @@ class RenderTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = testing::MakeTempDir();
-    fs::create_directories(dir_ + "/models");
-    // V = -obs[1] (EE y), so the mirrored view wins once the arm is at y > 0;
-    // a constant action turns the base (q1) and bends the arm: the picture changes
-    std::vector<float> value_w(kObsDim, 0.0f);
-    value_w[1] = -1.0f;
-    testing::SaveLinearModel(dir_ + "/models/m0.pt", value_w, 0.0f,
-                             std::vector<float>(kActDim * kObsDim, 0.0f), {2.0f, 1.0f, -1.0f, 0.5f, 0.0f, 0.0f});
-    config_ = testing::WriteText(dir_ + "/render.yaml",
-                                 "env: {task: widowx_reach, start: fixed, episodes: 5, seed: 7}\n"
-                                 "models: {set: models/*.pt}\n"
-                                 "plugin_path: [" SYMX_PLUGIN_BUILD_DIR "]\n"
-                                 "plugins: [{name: reflect_y, library: reflection, "
-                                 "params: {obs_negate: [1, 4, 7, 9], action_negate: [0]}}]\n"
-                                 "policies: {base: {candidates: []}, reflection: {candidates: [reflect_y]}}\n"
-                                 "output: out\n");
+    config_ = testing::WriteRenderFixture(dir_);  // tests/support/render_fixture.h
   }
   void TearDown() override { fs::remove_all(dir_); }
 
