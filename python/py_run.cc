@@ -71,6 +71,25 @@ class Capture {
   int mem_ = -1, saved_ = -1;
 };
 
+struct Captured {
+  int status = 0;
+  std::string out, err;
+};
+
+// Runs a command (RunCommand, VerifyCommand) with fds 1 and 2 captured, one
+// call at a time (CommandMutex): its stdout is passed on unless `discard_out`,
+// its stderr only if `ok(status)` (else the failure line becomes the exception).
+Captured RunCaptured(const std::function<int()>& command, bool discard_out, const std::function<bool(int)>& ok) {
+  const std::lock_guard<std::mutex> one_at_a_time(CommandMutex());
+  Captured c;
+  Capture capture_err(2, false);
+  Capture capture_out(1, discard_out);
+  c.status = command();
+  c.out = capture_out.Finish(true);
+  c.err = capture_err.Finish(ok(c.status));
+  return c;
+}
+
 // the command's failure line, without its "symx <cmd>: " prefix
 std::string FailureLine(const std::string& err, const std::string& command) {
   std::string line;
@@ -117,8 +136,8 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
     }
   }
   if (!out.is_none()) o.output = PathText(out);
-  int status = 0;
-  std::string err, summary_path;
+  Captured done;
+  std::string summary_path;
   bool bad_config = false;
   {
     py::gil_scoped_release release;
@@ -130,15 +149,10 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
       bad_config = true;  // the command reports it; raised as symx.ConfigError
     } catch (const std::exception&) {
     }
-    const std::lock_guard<std::mutex> one_at_a_time(CommandMutex());
-    Capture capture_err(2, false);
-    Capture capture_out(1, quiet);
-    status = RunCommand(config, o);
-    capture_out.Finish(true);
-    err = capture_err.Finish(status == 0);
+    done = RunCaptured([&] { return RunCommand(config, o); }, quiet, [](int status) { return status == 0; });
   }
-  if (status == kExitInterrupted) Raise("Interrupted", FailureLine(err, "run"));
-  if (status != 0) Raise(bad_config ? "ConfigError" : "Error", FailureLine(err, "run"));
+  if (done.status == kExitInterrupted) Raise("Interrupted", FailureLine(done.err, "run"));
+  if (done.status != 0) Raise(bad_config ? "ConfigError" : "Error", FailureLine(done.err, "run"));
   py::object json = py::module_::import("json");
   py::object builtins = py::module_::import("builtins");
   py::object file = builtins.attr("open")(summary_path, "r", py::arg("encoding") = "utf-8");
@@ -164,8 +178,7 @@ py::object Verify(const py::object& config_path, const std::optional<std::string
   if (tolerance) o.tolerance = *tolerance, o.from_cli.push_back("tolerance");
   if (seed) o.seed = *seed, o.from_cli.push_back("seed");
   if (!model.is_none()) o.model = PathText(model);
-  int status = 0;
-  std::string out, err;
+  Captured done;
   bool bad_config = false;
   {
     py::gil_scoped_release release;
@@ -175,15 +188,14 @@ py::object Verify(const py::object& config_path, const std::optional<std::string
       bad_config = true;  // the command reports it; raised as symx.ConfigError
     } catch (const std::exception&) {
     }
-    const std::lock_guard<std::mutex> one_at_a_time(CommandMutex());
-    Capture capture_err(2, false);
-    Capture capture_out(1, true);
-    status = VerifyCommand(config, plugin.value_or(""), o);
-    out = capture_out.Finish(false);
-    err = capture_err.Finish(status == 0 || status == kExitNotASymmetry);
+    // the report (stdout) is returned, not printed
+    done = RunCaptured([&] { return VerifyCommand(config, plugin.value_or(""), o); }, true,
+                       [](int status) { return status == 0 || status == kExitNotASymmetry; });
   }
-  if (status != 0 && status != kExitNotASymmetry) Raise(bad_config ? "ConfigError" : "Error", FailureLine(err, "verify"));
-  return py::module_::import("json").attr("loads")(out);
+  if (done.status != 0 && done.status != kExitNotASymmetry) {
+    Raise(bad_config ? "ConfigError" : "Error", FailureLine(done.err, "verify"));
+  }
+  return py::module_::import("json").attr("loads")(done.out);
 }
 
 }  // namespace
