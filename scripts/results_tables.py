@@ -39,6 +39,7 @@ usage: results_tables.py RESULTS_DIR [--format markdown|latex]
        results_tables.py RESULTS_DIR... --table timing
 """
 import argparse
+import contextlib
 import csv
 import json
 import math
@@ -60,17 +61,25 @@ class Parser(argparse.ArgumentParser):
         sys.exit(2)
 
 
-def load_summary(folder):
-    path = os.path.join(folder, "summary.json")
+@contextlib.contextmanager
+def reading(path, malformed, what):
+    """Turns the errors of reading a results file into one Failure line:
+    missing, unreadable, or one of `malformed` (then "not <what> (...)")."""
     try:
-        with open(path, encoding="utf-8") as f:
-            summary = json.load(f)
+        yield
     except FileNotFoundError:
         raise Failure(f"{path}: no such file (expected a results folder of symx run)") from None
     except OSError as e:
         raise Failure(f"{path}: {e.strerror or e}") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as e:
-        raise Failure(f"{path}: not valid JSON ({e})") from None
+    except malformed as e:
+        raise Failure(f"{path}: not {what} ({e})") from None
+
+
+def load_summary(folder):
+    path = os.path.join(folder, "summary.json")
+    with reading(path, (json.JSONDecodeError, UnicodeDecodeError), "valid JSON"):
+        with open(path, encoding="utf-8") as f:
+            summary = json.load(f)
     if not isinstance(summary, dict):
         raise Failure(f"{path}: expected a JSON object")
     return path, summary
@@ -265,17 +274,11 @@ def wins_table(folder, policies):
 def read_episodes(folder):
     """episodes.csv's rows as dicts, read by column name."""
     path = os.path.join(folder, "episodes.csv")
-    try:
+    with reading(path, (csv.Error, UnicodeDecodeError), "a CSV file"):
         with open(path, encoding="utf-8", newline="") as f:
             reader = csv.DictReader(f)
             rows = list(reader)
             columns = reader.fieldnames or []
-    except FileNotFoundError:
-        raise Failure(f"{path}: no such file (expected a results folder of symx run)") from None
-    except OSError as e:
-        raise Failure(f"{path}: {e.strerror or e}") from None
-    except (csv.Error, UnicodeDecodeError) as e:
-        raise Failure(f"{path}: not a CSV file ({e})") from None
     return path, columns, rows
 
 
