@@ -19,12 +19,8 @@ namespace {
 
 // beside `task:` and the task's own keys: the sections, then the schema's fields
 std::vector<std::string> RootKeys() {
-  SchemaKeys keys;
-  TrainConfig scratch;
-  VisitTrainFields(keys, scratch);
-  std::vector<std::string> out = {"seeds", "output", "hyperparameters"};
-  out.insert(out.end(), keys.keys.begin(), keys.keys.end());
-  return out;
+  const auto visit = [](auto& a, TrainConfig& c) { VisitTrainFields(a, c); };
+  return SchemaKeysOf<TrainConfig>(visit, {"seeds", "output", "hyperparameters"});
 }
 
 // environments one ensemble may step at once (models x n_envs, models x eval_episodes)

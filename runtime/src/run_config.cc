@@ -62,19 +62,9 @@ std::string SafeName(const YamlValue& where, const std::string& name, const char
   return name;
 }
 
-// the keys of a schema (config_schema.h), after `first`
-template <typename T, typename Visit>
-std::vector<std::string> KeysOf(Visit visit, std::vector<std::string> first = {}) {
-  SchemaKeys keys;
-  T scratch;
-  visit(keys, scratch);
-  first.insert(first.end(), keys.keys.begin(), keys.keys.end());
-  return first;
-}
-
 EnvConfig ReadEnv(const YamlValue& value) {
   const auto visit = [](auto& a, EnvConfig& e) { VisitEnvFields(a, e); };
-  YamlMap m(value, TaskSectionKeys(value, KeysOf<EnvConfig>(visit)));
+  YamlMap m(value, TaskSectionKeys(value, SchemaKeysOf<EnvConfig>(visit)));
   EnvConfig env;
   env.task = ReadTaskSection(m);
   SchemaReader reader(m);
@@ -259,7 +249,7 @@ void CheckJobFileNames(const RunConfig& c, const YamlMap& top) {
 // statistics: {resamples, seed, confidence}: how the summary's intervals are drawn
 stats::BootstrapOptions ReadStatistics(const YamlValue& value) {
   const auto visit = [](auto& a, stats::BootstrapOptions& o) { VisitStatisticsFields(a, o); };
-  YamlMap m(value, KeysOf<stats::BootstrapOptions>(visit));
+  YamlMap m(value, SchemaKeysOf<stats::BootstrapOptions>(visit));
   stats::BootstrapOptions o;
   SchemaReader reader(m);
   VisitStatisticsFields(reader, o);
@@ -269,7 +259,7 @@ stats::BootstrapOptions ReadStatistics(const YamlValue& value) {
 // the top level's keys: the sections, then the schema's fields
 std::vector<std::string> TopKeys() {
   const auto visit = [](auto& a, RunConfig& c) { VisitRunFields(a, c); };
-  return KeysOf<RunConfig>(visit, {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
+  return SchemaKeysOf<RunConfig>(visit, {"env", "models", "plugin_path", "plugins", "policies", "baseline", "output",
                                    "statistics",
                                    "verify", "discover"});  // read by verify_setup.cc and discover_command.cc
 }

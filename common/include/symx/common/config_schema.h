@@ -72,6 +72,17 @@ class SchemaKeys {
   std::vector<std::string> keys;
 };
 
+// `first`, then the keys of a schema: visit(SchemaKeys&, T&) on a default T
+// (e.g. a lambda calling VisitEnvFields), for YamlMap's accepted keys.
+template <typename T, typename Visit>
+std::vector<std::string> SchemaKeysOf(Visit visit, std::vector<std::string> first = {}) {
+  SchemaKeys keys;
+  T scratch;
+  visit(keys, scratch);
+  first.insert(first.end(), keys.keys.begin(), keys.keys.end());
+  return first;
+}
+
 // Fields absent from the map keep the value they had (their default).
 class SchemaReader {
  public:
