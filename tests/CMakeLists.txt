@@ -73,7 +73,7 @@ set(SYMX_TEST_DEFINITIONS
   SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 set(SYMX_RUNTIME_TEST_LIBS symx_runtime symx_test_models)
-foreach(unit plugin_loader reflection rotation permutation policy model run_config verifier results worker_pool)
+foreach(unit plugin_loader reflection rotation permutation policy model native_model run_config verifier results worker_pool)
   symx_add_test(${unit}_test SOURCES ${unit}_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS})
   target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
   add_dependencies(${unit}_test symx_test_plugins)

@@ -76,6 +76,53 @@ TEST(WidowXKinematics, WristRollDoesNotMoveTheEndEffector) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-12);
 }
 
+// The EE chain replay (only the EE's bodies posed) gives mj_kinematics'
+// site_xpos bit for bit, over random joints beyond the limits.
+void ExpectChainEqualsFullKinematics(std::shared_ptr<const WidowXModel> model) {
+  WidowXKinematics fk(std::move(model));
+  SplitMix64 rng(7);
+  for (int trial = 0; trial < 2000; ++trial) {
+    double q[kNumJoints];
+    for (double& v : q) v = rng.Uniform(-4.0, 4.0);
+    const auto chain = fk.EndEffector(q);
+    const auto full = fk.EndEffectorFullKinematics(q);
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(chain[k], full[k]) << "trial " << trial << " axis " << k;
+  }
+}
+
+TEST(WidowXKinematics, ChainReplayIsMjKinematicsBitForBit) {
+  auto model = WidowXModel::Load();
+  EXPECT_EQ(model->ee_chain().size(), 7u);  // arm_base_link .. gripper_rail_link
+  ExpectChainEqualsFullKinematics(model);
+}
+
+TEST(WidowXKinematics, ChainReplayHandlesOffsetJointsSlidesAndSiteOffsets) {
+  // joints away from their body's origin, a slide, a rotated body, a site off its body's frame
+  const std::string path = testing::TempDir() + "/chain.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
+                         "<body pos='0 0 0.1' quat='0.9 0.1 0.3 0.2'><joint name='joint_1' axis='0 0 1' pos='0.01 0 0'/>"
+                         "<geom size='0.02'/><body pos='0.05 0 0.1'><joint type='slide' axis='1 0 0'/>"
+                         "<joint name='joint_2' axis='0 1 0' pos='0 0.02 0.03'/><geom size='0.02'/>"
+                         "<body pos='0 0 0.1' euler='0.3 0.2 0.1'><joint name='joint_3' axis='1 1 0'/>"
+                         "<joint name='joint_4' axis='0 1 0'/><joint name='joint_5' axis='0 0 1' pos='0 0 0.01'/>"
+                         "<geom size='0.02'/><site name='ee' pos='0.01 0.02 0.05' quat='0.7 0.7 0 0'/>"
+                         "</body></body></body></worldbody></mujoco>";
+  auto model = WidowXModel::Load(path);
+  EXPECT_EQ(model->ee_chain().size(), 3u);
+  ExpectChainEqualsFullKinematics(model);
+}
+
+TEST(WidowXKinematics, ABallJointOnTheChainFallsBackToMjKinematics) {
+  const std::string path = testing::TempDir() + "/ball.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/><body><joint type='ball'/><geom size='0.1'/>"
+                         "<body pos='0 0 0.1'><joint name='joint_1'/><joint name='joint_2'/><joint name='joint_3'/><joint name='joint_4'/>"
+                         "<joint name='joint_5'/><geom size='0.1'/><site name='ee' pos='0 0 0.2'/></body></body>"
+                         "</worldbody></mujoco>";
+  auto model = WidowXModel::Load(path);
+  EXPECT_TRUE(model->ee_chain().empty());
+  ExpectChainEqualsFullKinematics(model);
+}
+
 TEST(WidowXReachBatch, ObservationLayoutIndexByIndex) {
   WidowXReachBatch env(1);
   const double q[kNumJoints] = {0.1, -0.2, 0.3, -0.4, 0.5};

@@ -37,6 +37,54 @@ void Kinematics(void* p) {
 constexpr const char* kJointNames[kNumJoints] = {"joint_1", "joint_2", "joint_3", "joint_4",
                                                  "joint_5"};
 
+// The EE site's body and its ancestors, parents first (body ids grow from
+// parent to child in MuJoCo), or empty if a joint or body on the way is one
+// the chain replay below does not handle.
+std::vector<int> EeChain(const mjModel* m, int site) {
+  std::vector<int> chain;
+  for (int b = m->site_bodyid[site]; b > 0; b = m->body_parentid[b]) {
+    if (m->body_mocapid[b] >= 0) return {};
+    for (int j = m->body_jntadr[b]; j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+      if (m->jnt_type[j] != mjJNT_HINGE && m->jnt_type[j] != mjJNT_SLIDE) return {};
+    }
+    chain.insert(chain.begin(), b);
+  }
+  return chain;
+}
+
+// mj_kinematics' pose of body i from its parent's (MuJoCo 2.2,
+// engine_core_smooth.c), for hinge and slide joints: the same calls in the
+// same order, so the same bits. Writes xpos, xquat, xmat of body i.
+void PoseBody(const mjModel* m, mjData* d, int i) {
+  const int parent = m->body_parentid[i];
+  mjtNum pos[3], quat[4], vec[3], vec1[3], xaxis[3], xanchor[3], qloc[4], qtmp[4];
+  mju_rotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * parent);
+  mju_add3(pos, d->xpos + 3 * parent, vec);
+  mju_mulQuat(quat, d->xquat + 4 * parent, m->body_quat + 4 * i);
+  for (int j = m->body_jntadr[i]; j < m->body_jntadr[i] + m->body_jntnum[i]; ++j) {
+    const int qadr = m->jnt_qposadr[j];
+    mju_rotVecQuat(xaxis, m->jnt_axis + 3 * j, quat);
+    mju_rotVecQuat(xanchor, m->jnt_pos + 3 * j, quat);
+    mju_addTo3(xanchor, pos);
+    if (m->jnt_type[j] == mjJNT_SLIDE) {
+      mju_addToScl3(pos, xaxis, d->qpos[qadr] - m->qpos0[qadr]);
+    } else {  // hinge
+      mju_axisAngle2Quat(qloc, m->jnt_axis + 3 * j, d->qpos[qadr] - m->qpos0[qadr]);
+      mju_mulQuat(qtmp, quat, qloc);
+      mju_copy4(quat, qtmp);
+      mju_sub3(vec, xanchor, pos);  // correct for an off-centre rotation
+      mju_rotVecQuat(vec1, m->jnt_pos + 3 * j, quat);
+      pos[0] += (vec[0] - vec1[0]);
+      pos[1] += (vec[1] - vec1[1]);
+      pos[2] += (vec[2] - vec1[2]);
+    }
+  }
+  mju_normalize4(quat);
+  mju_copy4(d->xquat + 4 * i, quat);
+  mju_copy3(d->xpos + 3 * i, pos);
+  mju_quat2Mat(d->xmat + 9 * i, quat);
+}
+
 mjModel* CompileMjcf(const std::string& path) {
   // the built-in MJCF goes through MuJoCo's virtual file system
   if (path.empty()) return LoadBuiltinMjcf(kBuiltinName, kWidowXMjcf);
@@ -77,6 +125,7 @@ std::shared_ptr<const WidowXModel> WidowXModel::Load(const std::string& mjcf_pat
     throw MujocoError(where + ": expected a mocap body named 'goal'");
   }
   result->goal_mocap_ = m->body_mocapid[goal_body];
+  result->ee_chain_ = EeChain(m, result->ee_site_);
   if (mjcf_path.empty()) builtin = result;
   return result;
 }
@@ -85,17 +134,39 @@ WidowXModel::~WidowXModel() { mj_deleteModel(model_); }
 
 WidowXKinematics::WidowXKinematics(std::shared_ptr<const WidowXModel> model)
     : model_(std::move(model)) {
-  DataCall call{model_->model(), nullptr};
+  // Kinematics allocates nothing on MuJoCo's stack, so this mjData gets a
+  // small one (the compiled default, ~10 MB, made every batch pay an mmap and
+  // its page faults): the same model read through a copy of its header with
+  // another nstack. mjData keeps its own stack size, so later calls with the
+  // real model see the small stack and would fail cleanly, not overrun it.
+  mjModel sized = *model_->model();
+  sized.nstack = std::min(sized.nstack, 1024);
+  DataCall call{&sized, nullptr};
   CallMujoco("mj_makeData", MakeData, &call);
   if (call.data == nullptr) {
     throw MujocoError("mj_makeData: MuJoCo could not make the model's data (sizes too large)");
   }
   data_ = call.data;
+  call.model = model_->model();
+  CallMujoco("mj_kinematics", Kinematics, &call);  // poses the world body, which the chain replay starts from
 }
 
 WidowXKinematics::~WidowXKinematics() { mj_deleteData(data_); }
 
 std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
+  const std::vector<int>& chain = model_->ee_chain();
+  if (chain.empty()) return EndEffectorFullKinematics(q);
+  const mjModel* m = model_->model();
+  for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
+  for (const int body : chain) PoseBody(m, data_, body);  // the world's pose is set by mj_makeData
+  const int site = model_->ee_site();
+  mjtNum out[3];
+  mj_local2Global(data_, out, nullptr, m->site_pos + 3 * site, m->site_quat + 4 * site, m->site_bodyid[site],
+                  m->site_sameframe[site]);
+  return {out[0], out[1], out[2]};
+}
+
+std::array<double, 3> WidowXKinematics::EndEffectorFullKinematics(const double* q) {
   const mjModel* m = model_->model();
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
   DataCall call{m, data_};

@@ -2,12 +2,14 @@
 
 #include "symx/runtime/model_file.h"
 #include "symx/common/text_util.h"
+#include "native_mlp.h"
 
 #include <ATen/Parallel.h>
 #include <dlfcn.h>
 #include <torch/script.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -27,6 +29,8 @@ struct ActorCriticModel::Impl {
   std::optional<torch::jit::Method> value;  // looked up once, not per call
   std::optional<torch::jit::Method> act;
   std::optional<torch::jit::Method> q;  // optional: choose: q needs it
+  // the same numbers without the interpreter, where they were checked equal (native_mlp.h)
+  std::unique_ptr<NativeActorCritic> native;
 };
 
 namespace {
@@ -148,6 +152,39 @@ std::string ReadModelBytes(const std::string& path) {
   return out.str();
 }
 
+// Both methods of both engines on probe batches of several sizes: the native
+// form is kept only if every output is the same bit for bit. The inputs cover
+// the observation scale, the normalisation clip and exact zeros.
+bool SameAsTorchScript(torch::jit::Method& value, torch::jit::Method& act, const NativeActorCritic& native,
+                       int obs_dim, int act_dim) {
+  uint64_t state = 0x9E3779B97F4A7C15ull;
+  auto next = [&state] {  // splitmix64 to [-1, 1)
+    uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-52 - 1.0;
+  };
+  for (const int rows : {1, 2, 3, 17, 64, 203}) {
+    std::vector<float> obs(static_cast<std::size_t>(rows) * obs_dim);
+    for (std::size_t i = 0; i < obs.size(); ++i) {
+      const double u = next();
+      obs[i] = i % 7 == 3 ? 0.0f : static_cast<float>(i % 5 == 1 ? 40.0 * u : u * (1.0 + std::abs(next())));
+    }
+    std::vector<float> a(static_cast<std::size_t>(rows) * act_dim), b(a.size());
+    const at::Tensor input = torch::from_blob(obs.data(), {rows, obs_dim}, torch::kFloat32);
+    const at::Tensor tv = value({input}).toTensor().to(torch::kFloat32).contiguous();
+    const at::Tensor ta = act({input}).toTensor().to(torch::kFloat32).contiguous();
+    native.Value(obs.data(), rows, b.data());
+    if (tv.numel() != rows || std::memcmp(tv.data_ptr<float>(), b.data(), rows * sizeof(float)) != 0) return false;
+    native.Act(obs.data(), rows, b.data());
+    if (ta.numel() != static_cast<int64_t>(b.size()) ||
+        std::memcmp(ta.data_ptr<float>(), b.data(), b.size() * sizeof(float)) != 0) {
+      return false;
+    }
+  }
+  return true;
+}
+
 }  // namespace
 
 void UseSingleThreadedTorch() {
@@ -173,7 +210,12 @@ ActorCriticModel::ActorCriticModel(std::unique_ptr<Impl> impl) : impl_(std::move
 ActorCriticModel::~ActorCriticModel() = default;
 
 std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path, int obs_dim,
-                                                         int act_dim, const std::string& task) {
+                                                         int act_dim, const std::string& task, ModelEngine engine) {
+  // The interpreter without its optimising passes: a model's first calls cost
+  // ~0.3 ms instead of ~2 ms each (the profiling executor specialises them),
+  // and addmm stays one BLAS call, which the native form repeats exactly.
+  static std::once_flag plain_executor;
+  std::call_once(plain_executor, [] { torch::jit::setGraphExecutorOptimize(false); });
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) Fail(path, "model file not found");
   auto impl = std::make_unique<Impl>();
@@ -229,16 +271,46 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
     }
     throw;
   }
+  const char* forced = std::getenv("SYMX_MODEL_ENGINE");
+  if (forced != nullptr && std::string(forced) == "torchscript") engine = ModelEngine::kTorchScript;
+  if (engine == ModelEngine::kAuto) {
+    Impl& impl = *model->impl_;
+    std::string why;
+    impl.native = NativeActorCritic::FromModule(impl.module, obs_dim, act_dim, &why);
+    try {
+      c10::InferenceMode guard;
+      if (impl.native && !SameAsTorchScript(*impl.value, *impl.act, *impl.native, obs_dim, act_dim)) {
+        impl.native.reset();
+      }
+    } catch (const std::exception&) {
+      impl.native.reset();  // the TorchScript methods already passed their checks; leave them alone
+    }
+  }
   return model;
 }
 
+// the native outputs get the same NaN/Inf check as TorchScript's
+void CheckFinite(const std::string& path, const char* name, const float* values, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) {
+    if (!std::isfinite(values[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
+  }
+}
+
 void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) const {
+  if (impl_->native && rows > 0) {
+    impl_->native->Value(obs, rows, values);
+    return CheckFinite(impl_->path, "value", values, rows);
+  }
   c10::InferenceMode guard;
   CopyFinite(impl_->path, "value", Call(impl_->path, *impl_->value, "value", obs, rows, impl_->obs_dim, 0),
              values);
 }
 
 void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const {
+  if (impl_->native && rows > 0) {
+    impl_->native->Act(obs, rows, actions);
+    return CheckFinite(impl_->path, "act", actions, rows * impl_->act_dim);
+  }
   c10::InferenceMode guard;
   CopyFinite(impl_->path, "act", Call(impl_->path, *impl_->act, "act", obs, rows, impl_->obs_dim, impl_->act_dim),
              actions);
@@ -252,6 +324,7 @@ void ActorCriticModel::Q(const float* obs, const float* act, int64_t rows, float
 }
 
 bool ActorCriticModel::has_q() const { return impl_->q.has_value(); }
+const char* ActorCriticModel::engine() const { return impl_->native ? "native" : "torchscript"; }
 
 const std::string& ActorCriticModel::path() const { return impl_->path; }
 int ActorCriticModel::obs_dim() const { return impl_->obs_dim; }

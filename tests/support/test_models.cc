@@ -69,4 +69,46 @@ def act(self, obs):
   module.save(path);
 }
 
+void SaveExportLikeModel(const std::string& path, uint64_t seed, const std::string& activation, int hidden,
+                         bool normalize) {
+  torch::manual_seed(seed);
+  torch::jit::Module module("SymxActorCritic");
+  module.register_buffer("obs_mean", torch::randn({15}, torch::kDouble) * 0.2);
+  module.register_buffer("obs_var", torch::rand({15}, torch::kDouble) + 0.05);
+  for (const std::string p : {"pi", "vf"}) {
+    const int64_t out = p == "pi" ? 6 : 1;
+    module.register_buffer(p + "_w1", torch::randn({15, hidden}) * 0.3);
+    module.register_buffer(p + "_b1", torch::randn({hidden}) * 0.1);
+    module.register_buffer(p + "_w2", torch::randn({hidden, hidden}) * 0.15);
+    module.register_buffer(p + "_b2", torch::randn({hidden}) * 0.1);
+    module.register_buffer(p + "_w3", torch::randn({hidden, out}) * 0.1);
+    module.register_buffer(p + "_b3", torch::randn({out}) * 0.1);
+  }
+  module.register_attribute("normalize_obs", c10::BoolType::get(), normalize);
+  module.register_attribute("clip_obs", c10::FloatType::get(), 10.0);
+  module.register_attribute("epsilon", c10::FloatType::get(), 1e-8);
+  std::string script = R"(
+def normalize(self, obs: Tensor) -> Tensor:
+    if self.normalize_obs:
+        z = (obs.double() - self.obs_mean) / torch.sqrt(self.obs_var + self.epsilon)
+        return torch.clamp(z, -self.clip_obs, self.clip_obs).float()
+    return obs.float()
+
+def value(self, obs: Tensor) -> Tensor:
+    x = self.normalize(obs)
+    h = torch.ACT(torch.addmm(self.vf_b1, x, self.vf_w1))
+    h = torch.ACT(torch.addmm(self.vf_b2, h, self.vf_w2))
+    return torch.addmm(self.vf_b3, h, self.vf_w3).squeeze(1)
+
+def act(self, obs: Tensor) -> Tensor:
+    x = self.normalize(obs)
+    h = torch.ACT(torch.addmm(self.pi_b1, x, self.pi_w1))
+    h = torch.ACT(torch.addmm(self.pi_b2, h, self.pi_w2))
+    return torch.addmm(self.pi_b3, h, self.pi_w3)
+)";
+  for (std::size_t at; (at = script.find("ACT")) != std::string::npos;) script.replace(at, 3, activation);
+  module.define(script);
+  module.save(path);
+}
+
 }  // namespace symx::testing

@@ -22,4 +22,11 @@ void SaveLinearModel(const std::string& path, const std::vector<float>& value_w,
 // actor and critic, observation normalisation inside): realistic cost.
 void SaveRandomMlpModel(const std::string& path, uint64_t seed);
 
+// A module with the buffers and attributes of symx's trainer export
+// (models/src/a2c_export.cc) and random weights, whose hidden layers use
+// `activation` ("tanh" as the trainer's; anything else makes a module that
+// only looks like one), `hidden` units wide.
+void SaveExportLikeModel(const std::string& path, uint64_t seed, const std::string& activation, int hidden = 64,
+                         bool normalize = true);
+
 }  // namespace symx::testing

@@ -59,16 +59,24 @@ class WidowXModel {
   int ee_site() const { return ee_site_; }
   int goal_mocap() const { return goal_mocap_; }
   const std::array<int, kNumJoints>& qpos_address() const { return qpos_address_; }
+  // The bodies from the world to the EE site's body, parents first; empty
+  // when one of them has a ball or free joint or is a mocap body (then
+  // WidowXKinematics runs the whole of mj_kinematics).
+  const std::vector<int>& ee_chain() const { return ee_chain_; }
 
  private:
   WidowXModel() = default;
   mjModel_* model_ = nullptr;
+  std::vector<int> ee_chain_;
   int ee_site_ = -1;
   int goal_mocap_ = -1;
   std::array<int, kNumJoints> qpos_address_{};
 };
 
 // Forward kinematics through MuJoCo for one joint vector: the EE position.
+// Only the bodies on the EE's chain are posed, with the same MuJoCo functions
+// in the same order as mj_kinematics (bit for bit its site_xpos; the geoms,
+// inertial frames and other bodies it would also pose are not needed).
 // Owns its own mjData; not thread-safe (make one per thread).
 class WidowXKinematics {
  public:
@@ -78,6 +86,8 @@ class WidowXKinematics {
   WidowXKinematics& operator=(const WidowXKinematics&) = delete;
 
   std::array<double, 3> EndEffector(const double* q);
+  // the same through the whole of mj_kinematics (the reference of the tests)
+  std::array<double, 3> EndEffectorFullKinematics(const double* q);
 
  private:
   std::shared_ptr<const WidowXModel> model_;

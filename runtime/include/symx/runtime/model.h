@@ -21,6 +21,11 @@ class ModelError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// kAuto: a model exported by symx's trainer runs without the TorchScript
+// interpreter where that gives the same bits (docs/performance.md); the
+// environment variable SYMX_MODEL_ENGINE=torchscript turns that off.
+enum class ModelEngine { kAuto, kTorchScript };
+
 class ActorCriticModel {
  public:
   // Loads and checks the file once: it exists, is a well-formed TorchScript
@@ -29,7 +34,8 @@ class ActorCriticModel {
   // numbers on a dummy batch (q too, where the module has one). Throws ModelError "path: what is wrong: the fix",
   // one line, without LibTorch's backtraces.
   static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim,
-                                                const std::string& task = "widowx_reach");
+                                                const std::string& task = "widowx_reach",
+                                                ModelEngine engine = ModelEngine::kAuto);
   ~ActorCriticModel();
 
   // obs: rows x obs_dim row-major. Throws ModelError if the output is NaN/Inf.
@@ -38,6 +44,8 @@ class ActorCriticModel {
   // Q(obs, act) per row; act: rows x act_dim. Only where has_q().
   void Q(const float* obs, const float* act, int64_t rows, float* q) const;
   bool has_q() const;
+  // "native" or "torchscript": which engine computes Value and Act
+  const char* engine() const;
 
   const std::string& path() const;
   int obs_dim() const;

@@ -1,0 +1,56 @@
+// The models symx's trainer exports (models/src/a2c_export.cc: observation
+// normalisation in double, then two tanh layers and a linear head for the
+// actor and for the critic), evaluated without the TorchScript interpreter:
+// the same BLAS sgemm calls with the same arguments that LibTorch makes, the
+// same Sleef tanh (its AVX-512 build where the CPU has it: bit for bit the
+// AVX2 one LibTorch calls, over all 2^32 floats) and the same double
+// arithmetic. ActorCriticModel uses it only after it gave bit-identical
+// outputs to the TorchScript methods on a probe batch (model.cc); anything
+// else (an unknown module, another BLAS or Sleef, a mismatch) stays on
+// TorchScript. The speed-up is the tanh: LibTorch's per-call overhead is small
+// beside Sleef's AVX2 tanh on batches of 100-300 rows (docs/performance.md).
+// Internal to runtime/; no LibTorch in this header.
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace torch::jit {
+struct Module;
+}
+
+namespace symx {
+
+// One tanh-tanh-linear network, weights [in, out] row-major as exported.
+struct NativeLayerStack {
+  int in = 0, hidden = 0, out = 0;
+  std::vector<float> w1, b1, w2, b2, w3, b3;
+};
+
+class NativeActorCritic {
+ public:
+  // The native form of `module`, or null (with the reason in *why) when it is
+  // not an export of symx's trainer for obs_dim inputs and act_dim actions, or
+  // this process lacks the BLAS or Sleef entry points LibTorch uses.
+  static std::unique_ptr<NativeActorCritic> FromModule(const torch::jit::Module& module, int obs_dim, int act_dim,
+                                                       std::string* why);
+
+  // rows x obs_dim in; values[rows] or actions[rows x act_dim] out. Thread-safe
+  // (scratch memory is per thread). No NaN check: the caller makes it.
+  void Value(const float* obs, int64_t rows, float* values) const;
+  void Act(const float* obs, int64_t rows, float* actions) const;
+
+ private:
+  NativeActorCritic() = default;
+  void Forward(const NativeLayerStack& net, const float* obs, int64_t rows, float* out) const;
+
+  int obs_dim_ = 0;
+  bool normalize_ = false;
+  double clip_ = 0;
+  std::vector<double> mean_, scale_;  // scale = sqrt(var + epsilon), as the module computes it
+  NativeLayerStack actor_, critic_;
+};
+
+}  // namespace symx
