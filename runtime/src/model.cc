@@ -285,8 +285,22 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
     } catch (const std::exception&) {
       impl.native.reset();  // the TorchScript methods already passed their checks; leave them alone
     }
+    if (impl.native && !impl.q) {
+      // nothing calls the interpreter any more: its module, code and graphs go (a few
+      // hundred kB a model), so that a run's memory hardly grows with its number of models
+      impl.value.reset();
+      impl.act.reset();
+      impl.module = torch::jit::Module();
+    }
   }
   return model;
+}
+
+namespace {
+
+// an empty batch computes nothing; a negative one is a caller's bug
+void CheckRows(const std::string& path, const char* name, int64_t rows) {
+  if (rows < 0) Fail(path, std::string(name) + "() called on a batch of " + std::to_string(rows) + " rows");
 }
 
 // the native outputs get the same NaN/Inf check as TorchScript's
@@ -296,8 +310,11 @@ void CheckFinite(const std::string& path, const char* name, const float* values,
   }
 }
 
+}  // namespace
+
 void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) const {
-  if (impl_->native && rows > 0) {
+  if (impl_->native) {
+    if (rows <= 0) return CheckRows(impl_->path, "value", rows);
     impl_->native->Value(obs, rows, values);
     return CheckFinite(impl_->path, "value", values, rows);
   }
@@ -307,7 +324,8 @@ void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) cons
 }
 
 void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const {
-  if (impl_->native && rows > 0) {
+  if (impl_->native) {
+    if (rows <= 0) return CheckRows(impl_->path, "act", rows);
     impl_->native->Act(obs, rows, actions);
     return CheckFinite(impl_->path, "act", actions, rows * impl_->act_dim);
   }
