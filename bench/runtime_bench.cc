@@ -1,30 +1,32 @@
 // The Experiment 1 workload (base, rotation and reflection policies, 100
-// episodes of 100 steps) through the engine of `symx run`, against a naive
-// loop: one environment, one unbatched model call per query. Both on one
-// thread, in the same run; the ratio is printed at the end.
+// episodes of 100 steps, one shipped model) through the engine of `symx run`,
+// with the model on its native engine (as `symx run` loads it) and forced onto
+// TorchScript, against a naive loop: one environment, one unbatched model call
+// per query. All on one thread, in the same run; the ratios are printed at the
+// end, with the critic's cost per row and its GFLOP/s at several batch sizes.
 // Run: build/bin/runtime_bench
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <vector>
 
 #include "symx/envs/widowx_reach.h"
 #include "symx/runtime/evaluator.h"
 #include "symx/runtime/plugin_loader.h"
 #include "symx/runtime/policy.h"
-#include "temp_dir.h"
-#include "test_models.h"
 
 namespace {
 
 struct Fixture {
   Fixture() {
     symx::UseSingleThreadedTorch();
-    const std::string dir = symx::testing::MakeTempDir();
-    // same architecture and cost as the trained models (15-64-64 tanh, normalisation inside)
-    symx::testing::SaveRandomMlpModel(dir + "/m.pt", 0);
-    model = symx::ActorCriticModel::Load(dir + "/m.pt", symx::kObsDim, symx::kActDim);
+    const std::string path = std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed000.pt";
+    model = symx::ActorCriticModel::Load(path, symx::kObsDim, symx::kActDim);
+    torchscript = symx::ActorCriticModel::Load(path, symx::kObsDim, symx::kActDim, "widowx_reach",
+                                               symx::ModelEngine::kTorchScript);
+    std::printf("model %s: engine %s (baseline: %s)\n", path.c_str(), model->engine(), torchscript->engine());
     const std::vector<std::string> dirs = {SYMX_PLUGIN_BUILD_DIR};
     reflection = std::make_unique<symx::SymmetryTransform>(
         "reflect_y", symx::PluginLibrary::Open("reflection", dirs),
@@ -38,7 +40,7 @@ struct Fixture {
   std::vector<std::vector<symx::Candidate>> Policies() const {
     return {{}, {{"rotate_base", {rotation.get()}}}, {{"reflect_y", {reflection.get()}}}};
   }
-  std::unique_ptr<symx::ActorCriticModel> model;
+  std::unique_ptr<symx::ActorCriticModel> model, torchscript;
   std::unique_ptr<symx::SymmetryTransform> reflection, rotation;
 };
 
@@ -47,7 +49,8 @@ Fixture& Get() {
   return f;
 }
 
-void BM_Engine(benchmark::State& state) {
+// three 100-episode jobs, one per policy, as `symx run` runs them
+void RunJobs(benchmark::State& state, const symx::ActorCriticModel& model) {
   Fixture& f = Get();
   symx::EnvConfig env;
   env.episodes = 100;
@@ -55,15 +58,43 @@ void BM_Engine(benchmark::State& state) {
   for (auto _ : state) {
     for (const auto& candidates : f.Policies()) {
       symx::SymmetryPolicy policy(candidates, symx::ChooseMode::kValue, symx::kObsDim, symx::kActDim);
-      benchmark::DoNotOptimize(symx::EvaluateJob(*f.model, policy, env));
+      benchmark::DoNotOptimize(symx::EvaluateJob(model, policy, env));
       steps += env.episodes * symx::kEpisodeSteps;
     }
   }
   state.SetItemsProcessed(steps);  // control steps
 }
+void BM_Engine(benchmark::State& state) { RunJobs(state, *Get().model); }
 BENCHMARK(BM_Engine)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+void BM_EngineTorchScript(benchmark::State& state) { RunJobs(state, *Get().torchscript); }
+BENCHMARK(BM_EngineTorchScript)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
-// Algorithm 1 as a per-step loop: V(o), V(o^m), pi(o or o^m), each a call of batch 1.
+// The critic alone on a batch of rows: its cost per row against the
+// multiply-add count (15*64 + 64*64 + 64 = 5120 per row, 2 flops each).
+constexpr double kCriticFlopsPerRow = 2.0 * (15 * 64 + 64 * 64 + 64);
+void CriticRows(benchmark::State& state, const symx::ActorCriticModel& model) {
+  const int rows = static_cast<int>(state.range(0));
+  std::vector<float> obs(static_cast<std::size_t>(rows) * symx::kObsDim), values(rows);
+  symx::WidowXReachBatch env(std::min(rows, 100));
+  for (int r = 0; r < rows; ++r) {  // real observations
+    std::copy(env.observation(r % env.num_envs()), env.observation(r % env.num_envs()) + symx::kObsDim,
+              obs.begin() + static_cast<std::ptrdiff_t>(r) * symx::kObsDim);
+  }
+  for (auto _ : state) {
+    model.Value(obs.data(), rows, values.data());
+    benchmark::DoNotOptimize(values.data());
+  }
+  state.SetItemsProcessed(state.iterations() * rows);  // rows
+  state.counters["GFLOP/s"] = benchmark::Counter(state.iterations() * rows * kCriticFlopsPerRow / 1e9,
+                                                 benchmark::Counter::kIsRate);
+}
+void BM_CriticRows(benchmark::State& state) { CriticRows(state, *Get().model); }
+BENCHMARK(BM_CriticRows)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
+void BM_CriticRowsTorchScript(benchmark::State& state) { CriticRows(state, *Get().torchscript); }
+BENCHMARK(BM_CriticRowsTorchScript)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
+
+// Algorithm 1 as a per-step loop: V(o), V(o^m), pi(o or o^m), each a call of batch 1 on
+// TorchScript, as a LibTorch user would write it.
 void BM_NaiveLoop(benchmark::State& state) {
   Fixture& f = Get();
   const int episodes = 5;
@@ -77,16 +108,16 @@ void BM_NaiveLoop(benchmark::State& state) {
         for (int t = 0; t < symx::kEpisodeSteps; ++t) {
           const float* obs = env.observation(0);
           if (candidates.empty()) {
-            f.model->Act(obs, 1, action);
+            f.torchscript->Act(obs, 1, action);
           } else {
             const symx::SymmetryTransform& sym = *candidates[0].chain[0];
             sym.TransformObs(obs, obs_m, 1);
-            f.model->Value(obs, 1, &v);
-            f.model->Value(obs_m, 1, &v_m);
+            f.torchscript->Value(obs, 1, &v);
+            f.torchscript->Value(obs_m, 1, &v_m);
             if (v >= v_m) {
-              f.model->Act(obs, 1, action);
+              f.torchscript->Act(obs, 1, action);
             } else {
-              f.model->Act(obs_m, 1, action_back);
+              f.torchscript->Act(obs_m, 1, action_back);
               sym.TransformAction(obs, action_back, action, 1);
             }
           }
@@ -121,6 +152,7 @@ int main(int argc, char** argv) {
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double engine = reporter.rate["BM_Engine/min_time:2.000"];
+  const double torchscript = reporter.rate["BM_EngineTorchScript/min_time:2.000"];
   const double naive = reporter.rate["BM_NaiveLoop/min_time:2.000"];
   if (engine > 0) std::printf("\nBM_Engine: %.0f control steps/s\n", engine);
   if (engine > 0 && naive > 0) {
@@ -128,6 +160,19 @@ int main(int argc, char** argv) {
                 engine, naive, engine / naive);
     std::printf("the paper's Experiment 1 (3M control steps) at this rate: %.1f s on one thread\n",
                 3.0e6 / engine);
+  }
+  if (engine > 0 && torchscript > 0) {
+    std::printf("native engine vs the same model on TorchScript: %.2fx (%.0f vs %.0f control steps/s)\n",
+                engine / torchscript, engine, torchscript);
+  }
+  std::printf("critic per row (%.0f flops), native vs TorchScript:\n", kCriticFlopsPerRow);
+  for (const char* rows : {"1", "100", "200", "300", "1000", "3000"}) {
+    const double n = reporter.rate[std::string("BM_CriticRows/") + rows + "/min_time:0.500"];
+    const double t = reporter.rate[std::string("BM_CriticRowsTorchScript/") + rows + "/min_time:0.500"];
+    if (n > 0 && t > 0) {
+      std::printf("  %5s rows: %.3f us/row, %.1f GFLOP/s  |  %.3f us/row, %.1f GFLOP/s\n", rows, 1e6 / n,
+                  n * kCriticFlopsPerRow / 1e9, 1e6 / t, t * kCriticFlopsPerRow / 1e9);
+    }
   }
   return 0;
 }

@@ -1,6 +1,8 @@
 #include "run_plan.h"
 
 #include <algorithm>
+#include <atomic>
+#include <exception>
 #include <filesystem>
 #include <mutex>
 #include <set>
@@ -9,6 +11,7 @@
 #include "symx/common/sha256.h"
 #include "symx/common/stop_signals.h"
 #include "symx/common/text_util.h"
+#include "symx/common/worker_pool.h"
 #include "symx/runtime/results.h"
 
 namespace symx {
@@ -63,6 +66,32 @@ std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, con
 
 ModelMap LoadModels(const RunConfig& config) {
   const TaskSpec& spec = config.env.task->spec();
+  // every distinct file, in config order, loaded on config.threads workers
+  std::vector<std::string> files;
+  std::map<std::string, std::size_t> index_of;
+  for (const auto& set : config.model_sets) {
+    for (const auto& file : set.files) {
+      if (index_of.emplace(file, files.size()).second) files.push_back(file);
+    }
+  }
+  std::vector<std::unique_ptr<ActorCriticModel>> loaded(files.size());
+  std::vector<std::exception_ptr> failed(files.size());
+  std::atomic<std::size_t> next{0}, first_failure{files.size()};
+  std::atomic<bool> no_stop{false};
+  auto load = [&](int) {
+    for (std::size_t i = next.fetch_add(1); i < files.size() && i < first_failure.load(); i = next.fetch_add(1)) {
+      try {
+        loaded[i] = ActorCriticModel::Load(files[i], spec.obs_dim, spec.act_dim);
+      } catch (...) {
+        failed[i] = std::current_exception();
+        for (std::size_t f = first_failure.load(); i < f && !first_failure.compare_exchange_weak(f, i);) {
+        }
+      }
+    }
+  };
+  WorkerPool(std::max(1, std::min<int>(config.threads, static_cast<int>(files.size()))), &no_stop, load).Join();
+
+  // the checks in config order, so the first error is the one a sequential load would meet
   ModelMap models;
   for (const auto& set : config.model_sets) {
     std::set<std::string> stems;
@@ -71,9 +100,11 @@ ModelMap LoadModels(const RunConfig& config) {
         throw ConfigError(config.file + ": models." + set.name + ": two files share the name '" +
                           fs::path(file).stem().string() + "'; results are keyed by it");
       }
-      if (!models.count(file)) models[file] = ActorCriticModel::Load(file, spec.obs_dim, spec.act_dim);
+      const std::size_t i = index_of.at(file);
+      if (failed[i]) std::rethrow_exception(failed[i]);
+      if (loaded[i]) models[file] = std::move(loaded[i]);
       for (const auto& policy : config.policies) {  // choose: q scores views with the model's q
-        if (policy.mode == ChooseMode::kQ && !models[file]->has_q() &&
+        if (policy.mode == ChooseMode::kQ && !models.at(file)->has_q() &&
             std::find(policy.model_sets.begin(), policy.model_sets.end(), set.name) != policy.model_sets.end()) {
           throw ConfigError(config.file + ": policies." + policy.name + ": model " + file +
                             " has no q(obs, act) method; choose: q needs one");

@@ -32,7 +32,8 @@ struct Job {
 using ModelMap = std::map<std::string, std::unique_ptr<ActorCriticModel>>;
 
 // Every model of every set, loaded and checked once against the task's sizes (and
-// for choose: q, that it has a q method).
+// for choose: q, that it has a q method), on config.threads threads; the error
+// is the first in config order, as if loaded one by one.
 // Two files of a set sharing a stem are a ConfigError (results are keyed by it).
 ModelMap LoadModels(const RunConfig& config);
 
