@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <regex>
 
 #include "symx/common/atomic_file.h"
@@ -199,6 +200,33 @@ TEST(JobFiles, KeepEveryDigitSoAResumedRunIsExact) {
   EXPECT_EQ(back->episodes[1].metrics[1], job.episodes[1].metrics[1]);
   // so the summary of a resumed run is the same text as an uninterrupted one
   EXPECT_EQ(SummaryJson(Summarize({*back}, "")), SummaryJson(Summarize({job}, "")));
+}
+
+TEST(JobFiles, SubnormalsInfinitiesAndNegativeZeroRoundTrip) {
+  // std::stod throws on a subnormal's underflow: such a job file was taken for a broken one
+  const std::string dir = testing::MakeTempDir();
+  JobResult job = Job("/models/m0.pt", "mirror", 1, 2, 0.0);
+  job.episodes[0].episode_return = 4.9406564584124654e-324;  // the smallest subnormal
+  job.episodes[0].mean_value_gap = -2.2250738585072009e-308;  // the largest subnormal, negative
+  job.episodes[0].metrics[0] = std::numeric_limits<double>::infinity();  // min_distance of a 0-step episode
+  job.episodes[1].episode_return = -0.0;
+  job.episodes[1].start.assign(kStart.size(), 1e-310);
+  WriteFileAtomically(dir + "/j.csv", JobCsv(job, "fp"));
+  const auto back = ReadJobCsv(dir + "/j.csv", "fp", kMetrics, kStart);
+  ASSERT_TRUE(back.has_value()) << ReadFile(dir + "/j.csv");
+  EXPECT_EQ(back->episodes[0].episode_return, job.episodes[0].episode_return);
+  EXPECT_EQ(back->episodes[0].mean_value_gap, job.episodes[0].mean_value_gap);
+  EXPECT_EQ(back->episodes[0].metrics[0], job.episodes[0].metrics[0]);
+  EXPECT_TRUE(std::signbit(back->episodes[1].episode_return));
+  EXPECT_EQ(back->episodes[1].start, job.episodes[1].start);
+  // a number with something after it, or one too large for a double, is no number
+  std::string text = ReadFile(dir + "/j.csv");
+  text.replace(text.find("4.9406564584124654e-324"), 23, "4.9406564584124654e-324x");
+  testing::WriteText(dir + "/bad.csv", text);
+  EXPECT_FALSE(ReadJobCsv(dir + "/bad.csv", "fp", kMetrics, kStart).has_value());
+  text.replace(text.find("4.9406564584124654e-324x"), 24, "1e999");
+  testing::WriteText(dir + "/bad.csv", text);
+  EXPECT_FALSE(ReadJobCsv(dir + "/bad.csv", "fp", kMetrics, kStart).has_value());
 }
 
 TEST(JobFiles, AModelPathWithCommasQuotesAndNewlinesRoundTrips) {

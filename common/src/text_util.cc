@@ -1,8 +1,12 @@
 #include "symx/common/text_util.h"
 
+#include <cctype>
+#include <cerrno>
+#include <cfloat>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstdlib>
 
 namespace symx {
 
@@ -64,6 +68,16 @@ std::string JsonString(const std::string& text) {
     }
   }
   return out + "\"";
+}
+
+std::optional<double> ParseDouble(const std::string& text) {
+  if (text.empty() || std::isspace(static_cast<unsigned char>(text[0]))) return std::nullopt;
+  errno = 0;
+  char* end = nullptr;
+  const double value = std::strtod(text.c_str(), &end);
+  if (end != text.c_str() + text.size()) return std::nullopt;
+  if (errno == ERANGE && std::abs(value) > DBL_MIN) return std::nullopt;  // overflow; underflow is a number
+  return value;
 }
 
 std::string JsonNumber(double value) {

@@ -119,6 +119,17 @@ std::string JobCsv(const JobResult& job, const std::string& fingerprint) {
   return out;
 }
 
+namespace {
+
+// a job file's number; throws (caught below: the file is not reused) if it is not one
+double JobNumber(const std::string& text) {
+  const std::optional<double> value = ParseDouble(text);
+  if (!value) throw std::invalid_argument("not a number: " + text);
+  return *value;
+}
+
+}  // namespace
+
 std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& fingerprint,
                                     const std::vector<std::string>& metric_names,
                                     const std::vector<std::string>& start_names) {
@@ -144,8 +155,8 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
       EpisodeResult e;
       e.episode = std::stoi(f[3]);
       e.seed = std::stoull(f[4]);
-      e.episode_return = std::stod(f[5]);
-      for (std::size_t m = 0; m < metrics; ++m) e.metrics.push_back(std::stod(f[6 + m]));
+      e.episode_return = JobNumber(f[5]);
+      for (std::size_t m = 0; m < metrics; ++m) e.metrics.push_back(JobNumber(f[6 + m]));
       const std::size_t rest = 6 + metrics;  // success, wins, mean_value_gap
       e.success = f[rest] == "1";
       std::vector<std::string> labels;
@@ -158,11 +169,11 @@ std::optional<JobResult> ReadJobCsv(const std::string& path, const std::string& 
         }
       }
       job.candidate_labels = labels;
-      e.mean_value_gap = f[rest + 2].empty() ? std::nan("") : std::stod(f[rest + 2]);
+      e.mean_value_gap = f[rest + 2].empty() ? std::nan("") : JobNumber(f[rest + 2]);
       e.steps = std::stoi(f[rest + 3]);
       e.first_success_step = f[rest + 4].empty() ? -1 : std::stoi(f[rest + 4]);
       // rest + 5, view_share, follows from wins and steps
-      for (std::size_t s = 0; s < start_names.size(); ++s) e.start.push_back(std::stod(f[rest + 6 + s]));
+      for (std::size_t s = 0; s < start_names.size(); ++s) e.start.push_back(JobNumber(f[rest + 6 + s]));
       job.episodes.push_back(std::move(e));
     }
   } catch (const std::exception&) {

@@ -33,13 +33,10 @@ std::string ReadWhole(const std::string& path) {
 }
 
 bool ParseNumber(const std::string& text, double* value) {
-  std::size_t used = 0;
-  try {
-    *value = std::stod(text, &used);
-  } catch (const std::exception&) {
-    return false;
-  }
-  return used == text.size() && std::isfinite(*value);
+  const std::optional<double> parsed = ParseDouble(text);
+  if (!parsed || !std::isfinite(*parsed)) return false;
+  *value = *parsed;
+  return true;
 }
 
 bool ParseInteger(const std::string& text, unsigned long long low, unsigned long long high,

@@ -1,6 +1,7 @@
 // Small text helpers shared by the runtime and the trainer.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -14,6 +15,11 @@ std::string OneLine(const std::string& text);
 
 // A stable 64-bit FNV-1a hash as 16 hex digits (fingerprints, run keys).
 std::string Fnv1aHex(const std::string& text);
+
+// A whole text as a double, as %.17g wrote it: strtod's number, with a
+// subnormal's underflow accepted (std::stod throws on it); nullopt for an
+// empty text, trailing characters or an overflow.
+std::optional<double> ParseDouble(const std::string& text);
 
 // JSON: a quoted, escaped string; a number (null if not finite).
 std::string JsonString(const std::string& text);
