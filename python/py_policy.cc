@@ -248,6 +248,7 @@ std::vector<std::string> PyPolicy::plugin_files() const {
 
 const TaskSpec& PyPolicy::spec() const { return config_.env.task->spec(); }
 const std::string& PyPolicy::model_path() const { return model_->path(); }
+const char* PyPolicy::model_engine() const { return model_->engine(); }
 const char* PyPolicy::choose() const { return ChooseModeName(policy_.mode); }
 
 void RegisterPolicy(py::module_& m) {
@@ -280,6 +281,8 @@ Policy.from_config(path, policy="reflection", model=None)
       .def_property_readonly("name", [](const PyPolicy& p) { return p.name(); })
       .def_property_readonly("task", [](const PyPolicy& p) { return p.spec().name; })
       .def_property_readonly("model", &PyPolicy::model_path)
+      .def_property_readonly("engine", &PyPolicy::model_engine,
+                             "'native' or 'torchscript': which engine runs the model (docs/performance.md)")
       .def_property_readonly("obs_dim", [](const PyPolicy& p) { return p.spec().obs_dim; })
       .def_property_readonly("act_dim", [](const PyPolicy& p) { return p.spec().act_dim; })
       .def("__repr__", [](const PyPolicy& p) {

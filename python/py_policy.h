@@ -37,6 +37,7 @@ class PyPolicy {
   const std::vector<std::string>& labels() const { return labels_; }
   const std::string& name() const { return policy_.name; }
   const std::string& model_path() const;
+  const char* model_engine() const;
   const char* choose() const;
   std::vector<std::string> plugin_files() const;
 

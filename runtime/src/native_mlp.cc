@@ -18,6 +18,18 @@ using Sgemm = void (*)(const char* transa, const char* transb, const int* m, con
 using Tanh16 = __m512 (*)(__m512);
 using Tanh8 = __m256 (*)(__m256);
 
+// A symbol of the libraries LibTorch itself was linked with: from the global
+// scope, or (in a library loaded RTLD_LOCAL, as Python loads extensions) from
+// the already loaded library by name; never a library of its own.
+void* Symbol(const char* name, const char* library) {
+  if (void* sym = ::dlsym(RTLD_DEFAULT, name)) return sym;
+  void* handle = ::dlopen(library, RTLD_NOW | RTLD_NOLOAD);
+  if (handle == nullptr) return nullptr;
+  void* sym = ::dlsym(handle, name);
+  ::dlclose(handle);  // NOLOAD took a reference; the library stays, LibTorch holds it
+  return sym;
+}
+
 // The entry points LibTorch itself was linked with, found in this process.
 struct Kernels {
   Sgemm sgemm = nullptr;
@@ -29,12 +41,12 @@ struct Kernels {
 const Kernels& GetKernels() {
   static const Kernels k = [] {
     Kernels out;
-    out.sgemm = reinterpret_cast<Sgemm>(::dlsym(RTLD_DEFAULT, "sgemm_"));
+    out.sgemm = reinterpret_cast<Sgemm>(Symbol("sgemm_", "libblas.so.3"));
     if (__builtin_cpu_supports("avx512f")) {
-      out.tanh16 = reinterpret_cast<Tanh16>(::dlsym(RTLD_DEFAULT, "Sleef_tanhf16_u10avx512f"));
+      out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
     }
     if (out.tanh16 == nullptr && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-      out.tanh8 = reinterpret_cast<Tanh8>(::dlsym(RTLD_DEFAULT, "Sleef_tanhf8_u10avx2"));
+      out.tanh8 = reinterpret_cast<Tanh8>(Symbol("Sleef_tanhf8_u10avx2", "libsleef.so.3"));
     }
     if (out.sgemm == nullptr) out.missing = "no BLAS sgemm_ in this process";
     if (out.tanh16 == nullptr && out.tanh8 == nullptr) out.missing = "no Sleef AVX2 or AVX-512 tanh in this process";

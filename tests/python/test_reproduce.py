@@ -64,6 +64,8 @@ def test_loop_reproduces_symx_run(tmp_path):
     csv_rows = list(csv.DictReader((out / "episodes.csv").read_text().splitlines()))
     for name in POLICIES:
         policy = symx.Policy.from_config(config, policy=name, model="exp1/" + MODEL.stem)
+        # the native engine inside Python too (LibTorch's BLAS and Sleef are not global there)
+        assert policy.engine == "native"
         # as symx run's episode loop: a finished slot stays as it ended
         env = symx.make_env("widowx_reach", 12, autoreset="disabled")
         episodes = play(policy, env, seed=5, first=0, n_steps=env.episode_steps)
