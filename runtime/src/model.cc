@@ -276,14 +276,16 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   if (engine == ModelEngine::kAuto) {
     Impl& impl = *model->impl_;
     std::string why;
-    impl.native = NativeActorCritic::FromModule(impl.module, obs_dim, act_dim, &why);
     try {
+      impl.native = NativeActorCritic::FromModule(impl.module, obs_dim, act_dim, &why);
       c10::InferenceMode guard;
       if (impl.native && !SameAsTorchScript(*impl.value, *impl.act, *impl.native, obs_dim, act_dim)) {
         impl.native.reset();
       }
     } catch (const std::exception&) {
-      impl.native.reset();  // the TorchScript methods already passed their checks; leave them alone
+      // an odd buffer (sparse, quantized, ...) or a probe call that throws: the TorchScript
+      // methods already passed their checks, so the model stays on them
+      impl.native.reset();
     }
     if (impl.native && !impl.q) {
       // nothing calls the interpreter any more: its module, code and graphs go (a few
