@@ -242,6 +242,15 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
   const Result model = Symx("run " + Config());
   EXPECT_EQ(model.status, 1);
   EXPECT_THAT(model.output, HasSubstr("m2.pt: not a TorchScript file"));
+  // models load on the worker threads; the error is still the first bad file in config order
+  testing::WriteText(dir_ + "/models/m3.pt", "");
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const Result first = Symx("run --threads 2 " + Config());
+    EXPECT_EQ(first.status, 1);
+    EXPECT_THAT(first.output, HasSubstr("m2.pt: not a TorchScript file")) << first.output;
+    EXPECT_EQ(std::count(first.output.begin(), first.output.end(), '\n'), 1) << first.output;
+  }
+  fs::remove(dir_ + "/models/m3.pt");
 
   const Result policy = Symx("run --policy nope " + Config());
   EXPECT_EQ(policy.status, 1);
