@@ -196,6 +196,15 @@ TEST_F(PyTorchFiles, WrongObservationSize) {
   } catch (const ModelError& e) {
     EXPECT_THAT(e.what(), HasSubstr("m.pt: model expects 15 inputs, task widowx_reach gives 14"));
   }
+  // a matrix product's shape error is translated too
+  testing::SaveScriptModel(dir + "/mm.pt", R"(
+def value(self, obs):
+    return torch.mm(obs, torch.ones(14, 1)).squeeze(1)
+
+def act(self, obs):
+    return torch.mm(obs, torch.ones(14, 6))
+)");
+  EXPECT_THAT(LoadError(dir + "/mm.pt"), HasSubstr("mm.pt: model expects 14 inputs, task widowx_reach gives 15"));
 }
 
 TEST_F(PyTorchFiles, WrongSignature) {

@@ -9,13 +9,13 @@
 #include <torch/script.h>
 
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <mutex>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <vector>
 
@@ -102,11 +102,19 @@ int64_t FirstLinearInputs(const torch::jit::Module& module) {
 // The width a shape error says the model wanted: matmul "(2x15 and 14x64)",
 // or a broadcast "tensor a (15) must match ... tensor b (14)".
 int64_t InputsFromShapeError(const std::string& message, int obs_dim) {
-  static const std::regex matmul(R"(shapes cannot be multiplied \((\d+)x(\d+) and (\d+)x(\d+)\))");
-  static const std::regex broadcast(R"(size of tensor a \((\d+)\) must match the size of tensor b \((\d+)\))");
-  std::smatch m;
-  if (std::regex_search(message, m, matmul) && std::stoll(m[2]) == obs_dim) return std::stoll(m[3]);
-  if (std::regex_search(message, m, broadcast) && std::stoll(m[1]) == obs_dim) return std::stoll(m[2]);
+  long long a = 0, b = 0, c = 0, d = 0;  // sscanf, not std::regex: GCC 12 warns inside <regex> under ASan
+  const std::size_t mm = message.find("shapes cannot be multiplied (");
+  if (mm != std::string::npos &&
+      std::sscanf(message.c_str() + mm, "shapes cannot be multiplied (%lldx%lld and %lldx%lld)", &a, &b, &c, &d) == 4 &&
+      b == obs_dim) {
+    return c;
+  }
+  const std::size_t bc = message.find("size of tensor a (");
+  if (bc != std::string::npos &&
+      std::sscanf(message.c_str() + bc, "size of tensor a (%lld) must match the size of tensor b (%lld)", &a, &b) == 2 &&
+      a == obs_dim) {
+    return b;
+  }
   return 0;
 }
 
