@@ -158,7 +158,7 @@ std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
   if (chain.empty()) return EndEffectorFullKinematics(q);
   const mjModel* m = model_->model();
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
-  for (const int body : chain) PoseBody(m, data_, body);  // the world's pose is set by mj_makeData
+  for (const int body : chain) PoseBody(m, data_, body);  // the world body was posed by the constructor
   const int site = model_->ee_site();
   mjtNum out[3];
   mj_local2Global(data_, out, nullptr, m->site_pos + 3 * site, m->site_quat + 4 * site, m->site_bodyid[site],
