@@ -120,7 +120,12 @@ bool Stack(const torch::jit::Module& m, const std::string& p, int in, int out, N
     *why = "no 2-d tensor '" + p + "_w1'";
     return false;
   }
-  const int h = static_cast<int>(m.attr(p + "_w1").toTensor().size(1));
+  const int64_t width = m.attr(p + "_w1").toTensor().size(1);
+  if (width < 1 || width > (1 << 20)) {  // BLAS refuses a zero leading dimension (LibTorch skips the call)
+    *why = "'" + p + "_w1' has " + std::to_string(width) + " columns";
+    return false;
+  }
+  const int h = static_cast<int>(width);
   net->in = in;
   net->hidden = h;
   net->out = out;
