@@ -75,15 +75,24 @@ at::Tensor Call(const std::string& path, torch::jit::Method& method, const char*
   return out.to(torch::kFloat32).contiguous();
 }
 
-// Copies a checked output to the caller, failing on NaN/Inf (a plain loop:
+// NaN or Inf in either engine's output is the model's error (a plain loop:
 // far cheaper than a tensor reduction on these small outputs).
+void CheckFinite(const std::string& path, const char* name, const float* values, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) {
+    if (!std::isfinite(values[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
+  }
+}
+
+// Copies a checked TorchScript output to the caller.
 void CopyFinite(const std::string& path, const char* name, const at::Tensor& out, float* dst) {
   const float* src = out.data_ptr<float>();
-  const int64_t n = out.numel();
-  for (int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(src[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
-  }
-  std::memcpy(dst, src, n * sizeof(float));
+  CheckFinite(path, name, src, out.numel());
+  std::memcpy(dst, src, out.numel() * sizeof(float));
+}
+
+// an empty batch computes nothing; a negative one is a caller's bug
+void CheckRows(const std::string& path, const char* name, int64_t rows) {
+  if (rows < 0) Fail(path, std::string(name) + "() called on a batch of " + std::to_string(rows) + " rows");
 }
 
 // The observation width the model was built for, if its first Linear layer
@@ -305,22 +314,6 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   }
   return model;
 }
-
-namespace {
-
-// an empty batch computes nothing; a negative one is a caller's bug
-void CheckRows(const std::string& path, const char* name, int64_t rows) {
-  if (rows < 0) Fail(path, std::string(name) + "() called on a batch of " + std::to_string(rows) + " rows");
-}
-
-// the native outputs get the same NaN/Inf check as TorchScript's
-void CheckFinite(const std::string& path, const char* name, const float* values, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(values[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
-  }
-}
-
-}  // namespace
 
 void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) const {
   if (impl_->native) {
