@@ -1,7 +1,8 @@
 # common: the helpers every part shares, with no LibTorch, MuJoCo or Boost in
 # them: the strict YAML reader and config schemas, atomic files, paths, text,
-# CSV, SHA-256, the output lock, signals, the worker pool and its progress line
-# (docs/common.md). runtime/, models/ and render/ link it; it links nothing of ours.
+# CSV, SHA-256, the output lock, signals, the worker pool and its progress line,
+# and LibTorch's own BLAS and Sleef kernels, found at run time (docs/common.md).
+# runtime/, models/ and render/ link it; it links nothing of ours.
 add_library(symx_common STATIC
   src/yaml_reader.cc
   src/atomic_file.cc
@@ -15,9 +16,10 @@ add_library(symx_common STATIC
   src/progress_line.cc
   src/share_script.cc
   src/mpi_world.cc
-  src/mpi_jobs.cc)
+  src/mpi_jobs.cc
+  src/native_kernels.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads)  # fmt: config_schema.h
+target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})  # fmt: config_schema.h
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
 if(SYMX_WITH_MPI)  # mpi.h stays inside mpi_world.cc

@@ -1,3 +1,4 @@
 # The A2C trainer's tests (models/); included from tests/CMakeLists.txt.
 symx_add_test(a2c_trainer_test SOURCES a2c_trainer_test.cc LIBS symx_train symx_model)
 target_compile_definitions(a2c_trainer_test PRIVATE SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+symx_add_test(native_training_test SOURCES native_training_test.cc LIBS symx_train symx_model symx_envs)

@@ -22,10 +22,12 @@ void A2CEnsemble::Impl::Allocate() {
   params = at::zeros({M, P}, f);
   grads = at::zeros({M, P}, f);
   square_avg = at::zeros({M, P}, f);
-  pa = MakeViews(params, actor);
-  pc = MakeViews(params, critic);
-  ga = MakeViews(grads, actor);
-  gc = MakeViews(grads, critic);
+  std::string why_not_native;
+  native = NativeTrainingKernels(&why_not_native);
+  pa = MakeViews(params, actor, native);
+  pc = MakeViews(params, critic, native);
+  ga = MakeViews(grads, actor, native);
+  gc = MakeViews(grads, critic, native);
   g_log_std = grads.narrow(1, log_std, act_dim);
   const int H = hp.hidden;
   X = at::zeros({M, N, obs_dim}, f);
@@ -172,6 +174,7 @@ const Task& A2CEnsemble::task() const { return *impl_->task; }
 int64_t A2CEnsemble::steps_per_model() const { return impl_->update_count * impl_->N; }
 int64_t A2CEnsemble::updates() const { return impl_->update_count; }
 int A2CEnsemble::num_parameters() const { return impl_->P; }
+const char* A2CEnsemble::engine() const { return impl_->native ? "native" : "libtorch"; }
 
 const std::vector<EpisodeRecord>& A2CEnsemble::episodes(int model) const {
   impl_->CheckModel(model);
@@ -188,11 +191,11 @@ std::vector<float> A2CEnsemble::NormalizeObs(int model, const float* raw_obs, in
 namespace {
 
 // One MLP of one model on rows of normalised observations: rows x cols floats.
-std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, const float* obs, int rows,
-                               int cols) {
+std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, bool native, const float* obs,
+                               int rows, int cols) {
   c10::InferenceMode guard;
   at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, net.in}, at::kFloat);
-  at::Tensor y = Forward(MakeViews(model_row, net), x).contiguous();
+  at::Tensor y = Forward(MakeViews(model_row, net, native), x).contiguous();
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + static_cast<size_t>(rows) * cols);
 }
 
@@ -200,12 +203,12 @@ std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net
 
 std::vector<float> A2CEnsemble::ValueNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  return ForwardRows(impl_->ModelRow(model), impl_->critic, obs, rows, 1);
+  return ForwardRows(impl_->ModelRow(model), impl_->critic, impl_->native, obs, rows, 1);
 }
 
 std::vector<float> A2CEnsemble::ActMeanNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  return ForwardRows(impl_->ModelRow(model), impl_->actor, obs, rows, impl_->act_dim);
+  return ForwardRows(impl_->ModelRow(model), impl_->actor, impl_->native, obs, rows, impl_->act_dim);
 }
 
 std::vector<float> A2CEnsemble::Value(int model, const float* raw_obs, int rows) const {

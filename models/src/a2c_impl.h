@@ -36,6 +36,7 @@ struct A2CEnsemble::Impl {
   int P = 0;       // parameters per model
   MlpLayout actor, critic;
   int log_std = 0;  // offset of log_std (act_dim numbers)
+  bool native = false;  // batched_mlp's native kernels (same bits as LibTorch's ops)
 
   at::Tensor params, grads, square_avg;  // [M, P]
   MlpViews pa, pc, ga, gc;               // views of params / grads

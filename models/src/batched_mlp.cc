@@ -4,13 +4,81 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "normal_stream.h"
+#include "symx/common/native_kernels.h"
 
 namespace symx {
 namespace {
+
+namespace nk = native_kernels;
+
+// Batch b of a [K, rows, cols] tensor, as ATen's select(0, b) sees it.
+nk::Matrix Slice(const at::Tensor& t, int64_t b) {
+  return nk::Matrix{t.data_ptr<float>() + b * t.stride(0), t.size(1), t.size(2), t.stride(1), t.stride(2)};
+}
+
+// out = beta * out + a @ b for every batch: ATen's bmm_out_or_baddbmm_ without
+// MKL splits it into one addmm per batch, unless the product is so small
+// (contraction * rows * cols < 400) that it runs its own loop instead; that
+// case, and strides ATen would copy first, go to ATen.
+void Product(bool native, const at::Tensor& a, const at::Tensor& b, float beta, at::Tensor& out) {
+  const int64_t batches = a.size(0);
+  const bool small = a.size(2) * a.size(1) * b.size(2) < 400;
+  if (native && !small && batches > 0 && nk::AtenGemm(Slice(a, 0), Slice(b, 0), beta, Slice(out, 0))) {
+    for (int64_t k = 1; k < batches; ++k) nk::AtenGemm(Slice(a, k), Slice(b, k), beta, Slice(out, k));
+    return;
+  }
+  if (beta == 0.0f) {
+    at::bmm_out(out, a, b);
+  } else {
+    out.baddbmm_(a, b);
+  }
+}
+
+// a @ b into a new contiguous tensor, as at::bmm allocates it
+at::Tensor Product(bool native, const at::Tensor& a, const at::Tensor& b) {
+  at::Tensor out = at::empty({a.size(0), a.size(1), b.size(2)}, a.options());
+  Product(native, a, b, 0.0f, out);
+  return out;
+}
+
+// every row of out [K, rows, cols] = bias [K, 1, cols] (baddbmm's result starts
+// as its broadcast self)
+void FillBias(bool native, const at::Tensor& bias, at::Tensor& out) {
+  if (!native || out.stride(2) != 1 || bias.stride(2) != 1) {
+    out.copy_(bias.expand_as(out));
+    return;
+  }
+  const int64_t cols = out.size(2);
+  for (int64_t k = 0; k < out.size(0); ++k) {
+    const float* src = bias.data_ptr<float>() + k * bias.stride(0);
+    float* dst = out.data_ptr<float>() + k * out.stride(0);
+    for (int64_t r = 0; r < out.size(1); ++r) std::memcpy(dst + r * out.stride(1), src, sizeof(float) * cols);
+  }
+}
+
+// tanh_ in place: each model's block of rows is contiguous in the rollout's
+// buffers; Sleef's tanh is elementwise, so the blocking does not change a bit
+void TanhInPlace(bool native, at::Tensor& t) {
+  if (!native || t.stride(2) != 1 || t.stride(1) != t.size(2)) {
+    t.tanh_();
+    return;
+  }
+  for (int64_t k = 0; k < t.size(0); ++k) nk::Tanh(t.data_ptr<float>() + k * t.stride(0), t.size(1) * t.size(2));
+}
+
+// one layer: out = bias + x @ w, then tanh where `activate`
+void Layer(bool native, const at::Tensor& x, const at::Tensor& w, const at::Tensor& b, bool activate,
+           at::Tensor& out) {
+  FillBias(native, b, out);
+  Product(native, x, w, 1.0f, out);
+  if (activate) TanhInPlace(native, out);
+}
 
 at::Tensor MatrixView(const at::Tensor& flat, int offset, int rows, int cols) {
   return flat.narrow(1, offset, static_cast<int64_t>(rows) * cols).view({flat.size(0), rows, cols});
@@ -31,8 +99,23 @@ void Orthogonal(NormalStream& rng, float* row, int offset, int rows, int cols, d
 
 }  // namespace
 
-MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l) {
+bool NativeTrainingKernels(std::string* why) {
+  const char* engine = std::getenv("SYMX_TRAIN_ENGINE");
+  if (engine != nullptr && std::string(engine) == "libtorch") {
+    *why = "SYMX_TRAIN_ENGINE=libtorch";
+    return false;
+  }
+  if (at::hasMKL()) {  // ATen's bmm would make one batched MKL call instead
+    *why = "this LibTorch has MKL";
+    return false;
+  }
+  *why = nk::Missing();
+  return why->empty();
+}
+
+MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native) {
   MlpViews v;
+  v.native = native;
   v.w1 = MatrixView(flat, l.w1, l.in, l.hidden);
   v.b1 = MatrixView(flat, l.b1, 1, l.hidden);
   v.w2 = MatrixView(flat, l.w2, l.hidden, l.hidden);
@@ -43,28 +126,29 @@ MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l) {
 }
 
 void ForwardInto(const MlpViews& n, const at::Tensor& x, at::Tensor& h1, at::Tensor& h2, at::Tensor& y) {
-  at::baddbmm_out(h1, n.b1, x, n.w1);
-  h1.tanh_();
-  at::baddbmm_out(h2, n.b2, h1, n.w2);
-  h2.tanh_();
-  at::baddbmm_out(y, n.b3, h2, n.w3);
+  Layer(n.native, x, n.w1, n.b1, true, h1);
+  Layer(n.native, h1, n.w2, n.b2, true, h2);
+  Layer(n.native, h2, n.w3, n.b3, false, y);
 }
 
 at::Tensor Forward(const MlpViews& n, const at::Tensor& x) {
-  at::Tensor h1 = at::baddbmm(n.b1, x, n.w1).tanh_();
-  at::Tensor h2 = at::baddbmm(n.b2, h1, n.w2).tanh_();
-  return at::baddbmm(n.b3, h2, n.w3);
+  const auto options = x.options();
+  at::Tensor h1 = at::empty({x.size(0), x.size(1), n.w1.size(2)}, options);
+  at::Tensor h2 = at::empty_like(h1);
+  at::Tensor y = at::empty({x.size(0), x.size(1), n.w3.size(2)}, options);
+  ForwardInto(n, x, h1, h2, y);
+  return y;
 }
 
 void BackwardInto(const MlpViews& n, MlpViews& g, const at::Tensor& x, const at::Tensor& h1,
                   const at::Tensor& h2, const at::Tensor& dy) {
-  at::bmm_out(g.w3, h2.transpose(1, 2), dy);
+  Product(n.native, h2.transpose(1, 2), dy, 0.0f, g.w3);
   at::sum_out(g.b3, dy, {1}, true);
-  at::Tensor dz2 = at::tanh_backward(at::bmm(dy, n.w3.transpose(1, 2)), h2);
-  at::bmm_out(g.w2, h1.transpose(1, 2), dz2);
+  at::Tensor dz2 = at::tanh_backward(Product(n.native, dy, n.w3.transpose(1, 2)), h2);
+  Product(n.native, h1.transpose(1, 2), dz2, 0.0f, g.w2);
   at::sum_out(g.b2, dz2, {1}, true);
-  at::Tensor dz1 = at::tanh_backward(at::bmm(dz2, n.w2.transpose(1, 2)), h1);
-  at::bmm_out(g.w1, x.transpose(1, 2), dz1);
+  at::Tensor dz1 = at::tanh_backward(Product(n.native, dz2, n.w2.transpose(1, 2)), h1);
+  Product(n.native, x.transpose(1, 2), dz1, 0.0f, g.w1);
   at::sum_out(g.b1, dz1, {1}, true);
 }
 

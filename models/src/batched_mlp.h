@@ -3,9 +3,18 @@
 // row of a flat [M, P] tensor; a network's layers are strided views of it, so
 // a layer of all M models is one bmm/baddbmm. Gradients are computed by hand
 // into a flat [M, P] tensor of the same layout.
+//
+// Two engines give the same bits. LibTorch's ops (the reference), or, where
+// this process has LibTorch's own BLAS and Sleef (common/native_kernels.h),
+// the same per-model sgemm_ calls that ATen's bmm makes and the same Sleef
+// tanh, called directly: ATen splits a bmm of small matrices into one addmm
+// per model, and that dispatch, not the arithmetic, was most of a training
+// step (docs/models.md). Reductions and the optimiser stay whole-tensor ops.
 #pragma once
 
 #include <ATen/core/Tensor.h>
+
+#include <string>
 
 namespace symx {
 
@@ -27,12 +36,19 @@ struct MlpLayout {
   }
 };
 
-// Views of one network's layers in a [K, P] tensor: w [K, in, out], b [K, 1, out].
+// Views of one network's layers in a [K, P] tensor: w [K, in, out], b [K, 1, out];
+// `native`: run the products and tanh on the native kernels where ATen would
+// call the same ones.
 struct MlpViews {
   at::Tensor w1, b1, w2, b2, w3, b3;
+  bool native = false;
 };
 
-MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l);
+MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native);
+
+// Whether the native kernels can run in this process and are not turned off
+// by SYMX_TRAIN_ENGINE=libtorch; else why not (in *why).
+bool NativeTrainingKernels(std::string* why);
 
 // Forward of x [K, B, in] into h1, h2 [K, B, hidden] and y [K, B, out]
 // (all may be views of larger buffers).

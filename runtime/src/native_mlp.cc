@@ -1,93 +1,17 @@
 #include "native_mlp.h"
 
-#include <dlfcn.h>
-#include <immintrin.h>
 #include <torch/script.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 #include <type_traits>
+
+#include "symx/common/native_kernels.h"
 
 namespace symx {
 namespace {
-
-// Fortran BLAS, as LibTorch calls it (ATen's cpublas::gemm -> sgemm_)
-using Sgemm = void (*)(const char* transa, const char* transb, const int* m, const int* n, const int* k,
-                       const float* alpha, const float* a, const int* lda, const float* b, const int* ldb,
-                       const float* beta, float* c, const int* ldc);
-using Tanh16 = __m512 (*)(__m512);
-using Tanh8 = __m256 (*)(__m256);
-
-// A symbol of the libraries LibTorch itself was linked with: from the global
-// scope, or (in a library loaded RTLD_LOCAL, as Python loads extensions) from
-// the already loaded library by name; never a library of its own.
-void* Symbol(const char* name, const char* library) {
-  if (void* sym = ::dlsym(RTLD_DEFAULT, name)) return sym;
-  void* handle = ::dlopen(library, RTLD_NOW | RTLD_NOLOAD);
-  if (handle == nullptr) return nullptr;
-  void* sym = ::dlsym(handle, name);
-  ::dlclose(handle);  // NOLOAD took a reference; the library stays, LibTorch holds it
-  return sym;
-}
-
-// The entry points LibTorch itself was linked with, found in this process.
-struct Kernels {
-  Sgemm sgemm = nullptr;
-  Tanh16 tanh16 = nullptr;  // AVX-512 build of Sleef's 1-ulp tanh, where the CPU has AVX-512
-  Tanh8 tanh8 = nullptr;    // else its AVX2 build (the one LibTorch 1.13 calls)
-  std::string missing;
-};
-
-const Kernels& GetKernels() {
-  static const Kernels k = [] {
-    Kernels out;
-    out.sgemm = reinterpret_cast<Sgemm>(Symbol("sgemm_", "libblas.so.3"));
-    if (__builtin_cpu_supports("avx512f")) {
-      out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
-    }
-    if (out.tanh16 == nullptr && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
-      out.tanh8 = reinterpret_cast<Tanh8>(Symbol("Sleef_tanhf8_u10avx2", "libsleef.so.3"));
-    }
-    if (out.sgemm == nullptr) out.missing = "no BLAS sgemm_ in this process";
-    if (out.tanh16 == nullptr && out.tanh8 == nullptr) out.missing = "no Sleef AVX2 or AVX-512 tanh in this process";
-    return out;
-  }();
-  return k;
-}
-
-// In place; a short tail goes through the same vector function, zero-padded
-// (as ATen's vml map does).
-__attribute__((target("avx512f"))) void Tanh512(Tanh16 f, float* x, int64_t n) {
-  int64_t i = 0;
-  for (; i + 16 <= n; i += 16) _mm512_storeu_ps(x + i, f(_mm512_loadu_ps(x + i)));
-  if (i < n) {
-    alignas(64) float tail[16] = {};
-    std::memcpy(tail, x + i, (n - i) * sizeof(float));
-    _mm512_store_ps(tail, f(_mm512_load_ps(tail)));
-    std::memcpy(x + i, tail, (n - i) * sizeof(float));
-  }
-}
-
-__attribute__((target("avx2,fma"))) void Tanh256(Tanh8 f, float* x, int64_t n) {
-  int64_t i = 0;
-  for (; i + 8 <= n; i += 8) _mm256_storeu_ps(x + i, f(_mm256_loadu_ps(x + i)));
-  if (i < n) {
-    alignas(32) float tail[8] = {};
-    std::memcpy(tail, x + i, (n - i) * sizeof(float));
-    _mm256_store_ps(tail, f(_mm256_load_ps(tail)));
-    std::memcpy(x + i, tail, (n - i) * sizeof(float));
-  }
-}
-
-void Tanh(float* x, int64_t n) {
-  const Kernels& k = GetKernels();
-  if (k.tanh16 != nullptr) {
-    Tanh512(k.tanh16, x, n);
-  } else {
-    Tanh256(k.tanh8, x, n);
-  }
-}
 
 // rows copies of the bias: addmm's result starts as its broadcast `self`
 void FillRows(float* dst, const std::vector<float>& bias, int64_t rows) {
@@ -138,9 +62,8 @@ bool Stack(const torch::jit::Module& m, const std::string& p, int in, int out, N
 
 std::unique_ptr<NativeActorCritic> NativeActorCritic::FromModule(const torch::jit::Module& m, int obs_dim,
                                                                  int act_dim, std::string* why) {
-  const Kernels& k = GetKernels();
-  if (!k.missing.empty()) {
-    *why = k.missing;
+  if (!native_kernels::Missing().empty()) {
+    *why = native_kernels::Missing();
     return nullptr;
   }
   std::unique_ptr<NativeActorCritic> n(new NativeActorCritic());
@@ -183,25 +106,23 @@ void NativeActorCritic::Forward(const NativeLayerStack& net, const float* obs, i
   } else {
     std::memcpy(x.data(), obs, n_in * sizeof(float));
   }
-  const int m = static_cast<int>(rows), in = net.in, h = net.hidden, o = net.out, one_i = 1;
-  const float one = 1.0f;
-  const Sgemm sgemm = GetKernels().sgemm;
-  h1.resize(static_cast<std::size_t>(rows) * h);
+  namespace nk = native_kernels;
+  h1.resize(static_cast<std::size_t>(rows) * net.hidden);
   h2.resize(h1.size());
-  // addmm(b, x, W) with W [in, out]: ATen computes C^T = W^T x^T in column-major terms
-  FillRows(h1.data(), net.b1, rows);
-  sgemm("N", "N", &h, &m, &in, &one, net.w1.data(), &h, x.data(), &in, &one, h1.data(), &h);
-  Tanh(h1.data(), static_cast<int64_t>(h1.size()));
-  FillRows(h2.data(), net.b2, rows);
-  sgemm("N", "N", &h, &m, &h, &one, net.w2.data(), &h, h1.data(), &h, &one, h2.data(), &h);
-  Tanh(h2.data(), static_cast<int64_t>(h2.size()));
-  FillRows(out, net.b3, rows);
-  if (o == 1) {
-    // a [rows, 1] result is column-major already: ATen transposes both operands instead
-    sgemm("T", "T", &m, &one_i, &h, &one, h2.data(), &h, net.w3.data(), &one_i, &one, out, &m);
-  } else {
-    sgemm("N", "N", &o, &m, &h, &one, net.w3.data(), &o, h2.data(), &h, &one, out, &o);
-  }
+  // addmm(b, x, W) with W [in, out]: the result starts as the bias's rows
+  auto layer = [rows](const nk::Matrix& in, const std::vector<float>& w, const std::vector<float>& b, float* out) {
+    const int64_t cols = static_cast<int64_t>(b.size());
+    FillRows(out, b, rows);
+    if (!nk::AtenGemm(in, nk::Contiguous(const_cast<float*>(w.data()), in.cols, cols), 1.0f,
+                      nk::Contiguous(out, rows, cols))) {
+      throw std::logic_error("native MLP: a layer beyond BLAS's int sizes");
+    }
+  };
+  layer(nk::Contiguous(x.data(), rows, obs_dim_), net.w1, net.b1, h1.data());
+  nk::Tanh(h1.data(), static_cast<int64_t>(h1.size()));
+  layer(nk::Contiguous(h1.data(), rows, net.hidden), net.w2, net.b2, h2.data());
+  nk::Tanh(h2.data(), static_cast<int64_t>(h2.size()));
+  layer(nk::Contiguous(h2.data(), rows, net.hidden), net.w3, net.b3, out);
 }
 
 void NativeActorCritic::Value(const float* obs, int64_t rows, float* values) const {

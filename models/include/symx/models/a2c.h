@@ -74,6 +74,10 @@ class A2CEnsemble {
   int64_t steps_per_model() const;  // environment steps done so far, per model
   int64_t updates() const;
   int num_parameters() const;  // per model
+  // "native" (LibTorch's own BLAS and Sleef kernels called directly: the same
+  // bits, faster) or "libtorch" (its ops; SYMX_TRAIN_ENGINE=libtorch, or the
+  // kernels are not in this process), chosen at construction.
+  const char* engine() const;
 
   // Finished training episodes of a model, in order.
   const std::vector<EpisodeRecord>& episodes(int model) const;

@@ -1,0 +1,45 @@
+// The two numerical kernels LibTorch 1.13 itself calls for symx's small MLPs,
+// found in this process and called directly, so that code without the
+// TorchScript interpreter or ATen's per-op dispatch gives LibTorch's bits:
+//   - BLAS sgemm_ (ATen's cpublas::gemm calls it; OpenBLAS in Debian), and the
+//     argument choice of ATen's addmm for strided matrices (AtenGemm);
+//   - Sleef's 1-ulp float tanh (ATen's vectorised tanh_), in its AVX-512
+//     build where the CPU has it: bit for bit the AVX2 build LibTorch calls,
+//     over all 2^32 floats, and twice as fast.
+// Used by the evaluation engine (runtime/src/native_mlp.cc) and the trainer
+// (models/src/batched_mlp.cc); each checks its results against LibTorch's.
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+namespace symx::native_kernels {
+
+// Why the kernels cannot be used in this process ("" when they can): no BLAS
+// sgemm_ or no Sleef tanh loaded (LibTorch not linked or loaded), or no AVX2.
+const std::string& Missing();
+
+// x[0..n) = tanh(x) in place, each element through Sleef's vector tanh (a
+// short tail zero-padded, as ATen's vml map does). Only when Missing() is "".
+void Tanh(float* x, int64_t n);
+
+// A strided matrix as an ATen 2-d view sees it: element (i, j) at
+// data[i * row_stride + j * col_stride].
+struct Matrix {
+  float* data = nullptr;
+  int64_t rows = 0, cols = 0, row_stride = 0, col_stride = 0;
+};
+
+// A matrix of `rows` x `cols` floats, row-major and contiguous (ATen's
+// strides for it, also where a dimension is 1).
+Matrix Contiguous(float* data, int64_t rows, int64_t cols);
+Matrix Transposed(const Matrix& m);
+
+// c = beta * c + a @ b (beta 0 or 1, alpha 1) with the sgemm_ call ATen 1.13's
+// addmm_impl_cpu_ and cpublas::gemm make for these strides: the same
+// transposes, sizes and leading dimensions, hence the same bits. Returns false
+// (and computes nothing) where ATen would not call sgemm_ this way: a matrix
+// ATen would first copy, an empty product, or sizes beyond int.
+bool AtenGemm(const Matrix& a, const Matrix& b, float beta, const Matrix& c);
+
+}  // namespace symx::native_kernels

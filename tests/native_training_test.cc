@@ -1,0 +1,102 @@
+// The trainer's two engines (models/src/batched_mlp.cc): the native kernels
+// (LibTorch's own sgemm_ and Sleef tanh, called directly) must train every
+// seed into exactly the model LibTorch's ops train it into, bit for bit, on
+// every task and on layer sizes that reach ATen's other paths (a product too
+// small for BLAS, a tanh tail, one env). Real tasks, real training.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "symx/envs/task_registry.h"
+#include "symx/models/a2c.h"
+#include "symx/runtime/model.h"
+
+namespace symx {
+namespace {
+
+struct Trained {
+  std::vector<std::vector<float>> parameters;
+  std::vector<std::vector<double>> statistics;
+  std::vector<double> success, mean_return;
+  std::vector<float> values, actions;  // the in-memory networks on some observations
+  std::string engine;
+};
+
+Trained Train(const std::string& engine, const std::vector<uint64_t>& seeds, const A2CHyperParams& hp,
+              const std::string& task, const TaskParams& params, int updates) {
+  setenv("SYMX_TRAIN_ENGINE", engine.c_str(), 1);
+  A2CEnsemble ens(seeds, hp, MakeTask(task, params));
+  unsetenv("SYMX_TRAIN_ENGINE");
+  ens.Train(updates);
+  Trained t;
+  t.engine = ens.engine();
+  for (int m = 0; m < ens.num_models(); ++m) {
+    t.parameters.push_back(ens.Parameters(m));
+    t.statistics.push_back(ens.ObsStatistics(m));
+  }
+  t.success = ens.Evaluate(3, &t.mean_return);
+  const int obs_dim = ens.task().spec().obs_dim;
+  std::vector<float> obs(7 * obs_dim);
+  for (size_t i = 0; i < obs.size(); ++i) obs[i] = static_cast<float>(0.37 * static_cast<double>(i % 11) - 1.5);
+  t.values = ens.ValueNormalized(seeds.size() - 1, obs.data(), 7);
+  t.actions = ens.ActMeanNormalized(seeds.size() - 1, obs.data(), 7);
+  return t;
+}
+
+void ExpectSameTraining(const std::vector<uint64_t>& seeds, const A2CHyperParams& hp, const std::string& task,
+                        const TaskParams& params, int updates) {
+  const Trained native = Train("auto", seeds, hp, task, params, updates);
+  const Trained reference = Train("libtorch", seeds, hp, task, params, updates);
+  ASSERT_EQ(native.engine, "native") << "LibTorch's BLAS and Sleef are linked into this test";
+  ASSERT_EQ(reference.engine, "libtorch");
+  for (size_t m = 0; m < seeds.size(); ++m) {
+    EXPECT_EQ(native.parameters[m], reference.parameters[m]) << task << " seed " << seeds[m];
+    EXPECT_EQ(native.statistics[m], reference.statistics[m]) << task << " seed " << seeds[m];
+  }
+  EXPECT_EQ(native.success, reference.success) << task;
+  EXPECT_EQ(native.mean_return, reference.mean_return) << task;
+  EXPECT_EQ(native.values, reference.values) << task;
+  EXPECT_EQ(native.actions, reference.actions) << task;
+}
+
+class NativeTraining : public ::testing::Test {
+ protected:
+  void SetUp() override { UseSingleThreadedTorch(); }
+};
+
+TEST_F(NativeTraining, WidowXFixedAndRandomStartGiveLibTorchsModels) {
+  // 150 updates: 6000 steps a model, 60 episodes each, time-limit bootstraps included
+  ExpectSameTraining({0, 7, 3}, A2CHyperParams{}, "widowx_reach", {}, 150);
+  ExpectSameTraining({4}, A2CHyperParams{}, "widowx_reach", {{"start", "random_base"}}, 150);
+}
+
+TEST_F(NativeTraining, ReacherAndPendulumGiveLibTorchsModels) {
+  ExpectSameTraining({0, 1}, A2CHyperParams{}, "reacher", {}, 150);
+  ExpectSameTraining({5}, A2CHyperParams{}, "pendulum", {}, 150);
+}
+
+TEST_F(NativeTraining, OddSizesGiveLibTorchsModels) {
+  A2CHyperParams hp;
+  hp.hidden = 37;  // tanh blocks that are no multiple of the vector width
+  hp.n_envs = 3;
+  hp.n_steps = 7;
+  ExpectSameTraining({2, 9}, hp, "widowx_reach", {}, 100);
+  hp.hidden = 5;  // products below ATen's BLAS threshold (contraction * rows * cols < 400)
+  hp.n_envs = 1;
+  hp.n_steps = 4;
+  ExpectSameTraining({6}, hp, "reacher", {}, 100);
+}
+
+TEST_F(NativeTraining, TheEnvironmentVariableTurnsItOff) {
+  setenv("SYMX_TRAIN_ENGINE", "libtorch", 1);
+  A2CEnsemble off({1}, A2CHyperParams{}, MakeTask("widowx_reach"));
+  unsetenv("SYMX_TRAIN_ENGINE");
+  A2CEnsemble on({1}, A2CHyperParams{}, MakeTask("widowx_reach"));
+  EXPECT_STREQ(off.engine(), "libtorch");
+  EXPECT_STREQ(on.engine(), "native");
+}
+
+}  // namespace
+}  // namespace symx
