@@ -1,13 +1,17 @@
 // Trainer throughput: environment steps per second of A2C training (rollout
 // and update), for one model alone and for batched ensembles, on one core,
-// in the same run; prints each ensemble's speed-up per model over the model
-// alone. Run: build/bin/train_bench
+// on the native engine and on LibTorch's ops (SYMX_TRAIN_ENGINE=libtorch; the
+// same bits), in the same run; prints each ensemble's speed-up per model over
+// the model alone and the native engine's over LibTorch's ops.
+// Run: build/bin/train_bench
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <map>
 #include <numeric>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "symx/models/a2c.h"
@@ -18,9 +22,16 @@ namespace {
 void BM_TrainEnsemble(benchmark::State& state) {
   symx::UseSingleThreadedTorch();
   const int models = static_cast<int>(state.range(0));
+  const bool native = state.range(1) != 0;
   std::vector<uint64_t> seeds(models);
   std::iota(seeds.begin(), seeds.end(), 0);
+  if (!native) setenv("SYMX_TRAIN_ENGINE", "libtorch", 1);
   symx::A2CEnsemble ens(seeds, symx::A2CHyperParams{}, symx::WidowXReachOptions{});
+  unsetenv("SYMX_TRAIN_ENGINE");
+  if (native && std::string(ens.engine()) != "native") {
+    state.SkipWithError("the native engine is not available in this process");
+    return;
+  }
   ens.Train(20);  // warm up
   const int64_t steps_per_update =
       static_cast<int64_t>(ens.hyperparams().n_envs) * ens.hyperparams().n_steps * models;
@@ -28,8 +39,12 @@ void BM_TrainEnsemble(benchmark::State& state) {
   // items = environment steps, all models together
   state.SetItemsProcessed(state.iterations() * steps_per_update);
   state.counters["models"] = models;
+  state.counters["native"] = native ? 1 : 0;
 }
-BENCHMARK(BM_TrainEnsemble)->Arg(1)->Arg(10)->Arg(25)->Arg(50)->Unit(benchmark::kMicrosecond)
+BENCHMARK(BM_TrainEnsemble)
+    ->ArgNames({"models", "native"})
+    ->ArgsProduct({{1, 10, 25, 50}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond)
     ->MinTime(2.0);
 
 // Records items/s per run, to print the ratios at the end.
@@ -39,25 +54,30 @@ class RatioReporter : public benchmark::ConsoleReporter {
     for (const Run& run : runs) {
       auto it = run.counters.find("items_per_second");
       auto m = run.counters.find("models");
-      if (it != run.counters.end() && m != run.counters.end()) {
-        rates_[static_cast<int>(m->second.value)] = it->second.value;
+      auto n = run.counters.find("native");
+      if (it != run.counters.end() && m != run.counters.end() && n != run.counters.end()) {
+        rates_[{n->second.value != 0, static_cast<int>(m->second.value)}] = it->second.value;
       }
     }
     ConsoleReporter::ReportRuns(runs);
   }
   void PrintRatios() const {
-    auto alone = rates_.find(1);
-    if (alone == rates_.end()) return;
     std::printf("\nenv steps/s on one core (rollout + update); 3M steps per model:\n");
-    for (const auto& [models, rate] : rates_) {
-      std::printf("  ensemble of %3d: %9.0f steps/s, %.2fx the model alone; 3M steps each: %.0f s wall, "
-                  "%.1f core-s per model\n",
-                  models, rate, rate / alone->second, 3e6 * models / rate, 3e6 / rate);
+    for (const bool native : {false, true}) {
+      auto alone = rates_.find({native, 1});
+      for (const auto& [key, rate] : rates_) {
+        if (key.first != native) continue;
+        std::printf("  %-8s ensemble of %3d: %9.0f steps/s", native ? "native" : "libtorch", key.second, rate);
+        if (alone != rates_.end()) std::printf(", %.2fx the model alone", rate / alone->second);
+        auto ops = rates_.find({false, key.second});
+        if (native && ops != rates_.end()) std::printf(", %.2fx LibTorch's ops", rate / ops->second);
+        std::printf("; %.1f core-s per model\n", 3e6 / rate);
+      }
     }
   }
 
  private:
-  std::map<int, double> rates_;
+  std::map<std::pair<bool, int>, double> rates_;  // (native, models) -> steps/s
 };
 
 }  // namespace

@@ -97,10 +97,12 @@ void A2CEnsemble::Impl::Diverged(int m, const char* what) const {
 }
 
 void A2CEnsemble::Impl::CheckFinite() const {
-  at::Tensor ok = at::isfinite(params).all(1).contiguous();
-  const bool* okd = ok.data_ptr<bool>();
+  const float* p = params.data_ptr<float>();  // contiguous [M, P]
   for (int m = 0; m < M; ++m) {
-    if (!okd[m]) Diverged(m, "a parameter is not finite");
+    const float* row = p + static_cast<size_t>(m) * P;
+    if (!std::all_of(row, row + P, [](float v) { return std::isfinite(v); })) {
+      Diverged(m, "a parameter is not finite");
+    }
   }
 }
 
