@@ -6,12 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <fstream>
 #include <string>
 #include <vector>
 
 #include "symx/envs/task_registry.h"
 #include "symx/models/a2c.h"
 #include "symx/runtime/model.h"
+#include "run_shell.h"
+#include "temp_dir.h"
 
 namespace symx {
 namespace {
@@ -96,6 +99,25 @@ TEST_F(NativeTraining, TheEnvironmentVariableTurnsItOff) {
   A2CEnsemble on({1}, A2CHyperParams{}, MakeTask("widowx_reach"));
   EXPECT_STREQ(off.engine(), "libtorch");
   EXPECT_STREQ(on.engine(), "native");
+}
+
+// A LibTorch whose tanh is not Sleef's (ATEN_CPU_CAPABILITY=default: ATen's
+// scalar kernels) fails the probe at the first ensemble, and the real symx
+// train then says it trained on LibTorch's ops.
+TEST_F(NativeTraining, KernelsThatDifferFromLibTorchsOpsAreNotUsed) {
+  const std::string dir = testing::MakeTempDir();
+  auto train = [&](const std::string& env, const std::string& output) {
+    const std::string config = testing::WriteText(
+        dir + "/" + output + ".yaml", "task: widowx_reach\nseeds: {first: 0, count: 1}\nsteps: 400\nensemble: 1\n"
+                                      "threads: 1\noutput: " + output + "\nlog: false\neval_episodes: 2\n");
+    return testing::RunShell("env -u ATEN_CPU_CAPABILITY " + env + " " + SYMX_BINARY + " train " + config + " 2>&1");
+  };
+  const testing::ShellResult normal = train("", "normal");
+  EXPECT_EQ(normal.status, 0) << normal.output;
+  EXPECT_NE(normal.output.find("(1 threads, native engine)"), std::string::npos) << normal.output;
+  const testing::ShellResult scalar = train("ATEN_CPU_CAPABILITY=default", "scalar");
+  EXPECT_EQ(scalar.status, 0) << scalar.output;
+  EXPECT_NE(scalar.output.find("(1 threads, libtorch engine)"), std::string::npos) << scalar.output;
 }
 
 }  // namespace

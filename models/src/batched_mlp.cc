@@ -97,6 +97,36 @@ void Orthogonal(NormalStream& rng, float* row, int offset, int rows, int cols, d
   std::memcpy(row + offset, W.data_ptr<float>(), sizeof(float) * rows * cols);
 }
 
+// A deterministic spread of values, some past tanh's saturation
+at::Tensor ProbeValues(std::vector<int64_t> sizes) {
+  int64_t n = 1;
+  for (const int64_t d : sizes) n *= d;
+  return at::arange(n, at::kFloat).mul_(0.7311f).sin_().mul_(2.5f).view(sizes);
+}
+
+// Forward and backward of 3 models of a 13-37-37-6 network on 11 rows (tanh
+// blocks that are no multiple of the vector width, both products of the
+// backward) on both paths; false if any bit differs, as where ATen's tanh is
+// not Sleef's (ATEN_CPU_CAPABILITY=default) or its BLAS calls differ.
+bool ProbeAgreesWithLibTorch() {
+  const MlpLayout l(13, 37, 6, 0);
+  const at::Tensor flat = ProbeValues({3, l.end}).mul_(0.2f);
+  const at::Tensor x = ProbeValues({3, 11, 13});
+  const at::Tensor dy = ProbeValues({3, 11, 6}).mul_(0.3f);
+  auto run = [&](bool native, at::Tensor& grads) {
+    const MlpViews n = MakeViews(flat, l, native);
+    at::Tensor h1 = at::empty({3, 11, 37}), h2 = at::empty({3, 11, 37}), y = at::empty({3, 11, 6});
+    ForwardInto(n, x, h1, h2, y);
+    grads = at::zeros({3, l.end});
+    MlpViews g = MakeViews(grads, l, native);
+    BackwardInto(n, g, x, h1, h2, dy);
+    return y;
+  };
+  at::Tensor g_native, g_ops;
+  const at::Tensor y_native = run(true, g_native), y_ops = run(false, g_ops);
+  return at::equal(y_native, y_ops) && at::equal(g_native, g_ops);
+}
+
 }  // namespace
 
 bool NativeTrainingKernels(std::string* why) {
@@ -110,7 +140,10 @@ bool NativeTrainingKernels(std::string* why) {
     return false;
   }
   *why = nk::Missing();
-  return why->empty();
+  if (!why->empty()) return false;
+  static const bool agrees = ProbeAgreesWithLibTorch();
+  if (!agrees) *why = "the native kernels differ from this LibTorch's ops on the probe batch";
+  return agrees;
 }
 
 MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native) {

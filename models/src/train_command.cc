@@ -62,6 +62,7 @@ struct TrainRun {
   std::string first_error;
   size_t next_chunk = 0;
   std::vector<std::string> summary;  // a line per finished model
+  std::string engine;                 // the ensembles' engine ("native" or "libtorch")
   std::atomic<size_t> models_done{0};  // written, for the progress line
 };
 
@@ -176,6 +177,10 @@ void TrainChunk(TrainRun& run, const Chunk& chunk, const std::string& folder,
                 EnsembleFiles* out = nullptr) {
   const auto start = std::chrono::steady_clock::now();
   A2CEnsemble ens(chunk.seeds, run.c.hp, run.c.task);
+  {
+    std::lock_guard<std::mutex> lock(run.mutex);
+    if (run.engine.empty()) run.engine = ens.engine();
+  }
   const int64_t m = ens.num_models();
   int64_t reported = 0;
   ens.Train(run.updates, [&](int64_t done) {
@@ -394,8 +399,9 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   for (const auto& line : run.summary) std::cout << line << "\n";
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string ranks = world->distributed() ? fmt::format(" on {} ranks", world->size()) : "";
-  std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads{}) -> {}\n",
-                           todo.size(), steps, total, threads, ranks, c.output);
+  const std::string engine = run.engine.empty() ? "" : ", " + run.engine + " engine";
+  std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads{}{}) -> {}\n",
+                           todo.size(), steps, total, threads, ranks, engine, c.output);
   if (c.log && c.figures) DrawLearningCurves(c.output);
   return 0;
 }
