@@ -207,6 +207,14 @@ add_test(NAME Sb3RoundTrip
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/sb3_round_trip_test.py $<TARGET_FILE:symx>
           ${CMAKE_SOURCE_DIR})
 set_tests_properties(Sb3RoundTrip PROPERTIES TIMEOUT 180)
+# the README's speed table is the one scripts/speed_table.py writes (docs/performance.md); a
+# README without its generated block is refused
+add_test(NAME SpeedTable.ReadmeBlockIsGenerated
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/speed_table.py --check --readme ${PROJECT_SOURCE_DIR}/README.md)
+add_test(NAME SpeedTable.AHandWrittenTableIsRefused
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/speed_table.py --check --readme ${PROJECT_SOURCE_DIR}/docs/performance.md)
+set_tests_properties(SpeedTable.AHandWrittenTableIsRefused PROPERTIES
+  PASS_REGULAR_EXPRESSION "docs/performance.md: expected one speed-table block")
 # ... and the imported files through the real loader
 symx_add_test(sb3_import_test SOURCES sb3_import_test.cc LIBS symx_model)
 target_include_directories(sb3_import_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
