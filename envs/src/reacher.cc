@@ -73,6 +73,17 @@ mjModel* CompileBuiltin() {
   // skipping the collision stage changes no number and saves about a quarter
   // of mj_step's time (tests/reacher_test.cc ContactOffChangesNothing).
   model->opt.disableflags |= mjDSBL_CONTACT;
+  // MuJoCo's default sizes are for far larger models: 500 constraint rows and
+  // 100 contacts make a 3.2 MB mjData buffer, which mj_resetData clears at
+  // every episode's start (59 us, 10% of an episode's stepping), and a 10 MB
+  // stack. This model has at most 6 constraint rows (three limited joints, a
+  // row per side), no contacts, and a physics step takes 146 stack numbers
+  // (d->maxuse_stack): 64 rows, 8 contacts and 16k numbers keep a margin of
+  // 10x to 100x; an overflow would be MuJoCo's warning or error, not a crash.
+  // No number changes (tests/reacher_test.cc, the reacher results).
+  model->njmax = std::min(model->njmax, 64);
+  model->nconmax = std::min(model->nconmax, 8);
+  model->nstack = std::min(model->nstack, 1 << 14);
   return model;
 }
 
