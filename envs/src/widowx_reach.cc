@@ -134,13 +134,17 @@ WidowXModel::~WidowXModel() { mj_deleteModel(model_); }
 
 WidowXKinematics::WidowXKinematics(std::shared_ptr<const WidowXModel> model)
     : model_(std::move(model)) {
-  // Kinematics allocates nothing on MuJoCo's stack, so this mjData gets a
-  // small one (the compiled default, ~10 MB, made every batch pay an mmap and
-  // its page faults): the same model read through a copy of its header with
-  // another nstack. mjData keeps its own stack size, so later calls with the
-  // real model see the small stack and would fail cleanly, not overrun it.
+  // Kinematics allocates nothing on MuJoCo's stack and makes no contacts or
+  // constraint rows, so this mjData gets a small stack and room for one of
+  // each (the compiled defaults, a 10 MB stack and 500 rows and 100 contacts
+  // in a 3 MB buffer, made every batch pay an mmap, a memset and their page
+  // faults): the same model read through a copy of its header with other
+  // sizes. mjData keeps its own sizes, so later calls with the real model see
+  // the small stack and would fail cleanly, not overrun it.
   mjModel sized = *model_->model();
   sized.nstack = std::min(sized.nstack, 1024);
+  sized.njmax = std::min(sized.njmax, 1);
+  sized.nconmax = std::min(sized.nconmax, 1);
   DataCall call{&sized, nullptr};
   CallMujoco("mj_makeData", MakeData, &call);
   if (call.data == nullptr) {
