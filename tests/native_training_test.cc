@@ -3,6 +3,7 @@
 // seed into exactly the model LibTorch's ops train it into, bit for bit, on
 // every task and on layer sizes that reach ATen's other paths (a product too
 // small for BLAS, a tanh tail, one env). Real tasks, real training.
+#include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "fused_rmsprop.h"
 #include "symx/envs/task_registry.h"
 #include "symx/models/a2c.h"
 #include "symx/runtime/model.h"
@@ -90,6 +92,33 @@ TEST_F(NativeTraining, OddSizesGiveLibTorchsModels) {
   hp.n_envs = 1;
   hp.n_steps = 4;
   ExpectSameTraining({6}, hp, "reacher", {}, 100);
+}
+
+// The fused clip + RMSprop pass: this LibTorch has a form it matches (else
+// the trainer quietly keeps the ops, and the tests above prove less), and on
+// an ensemble's real sizes (50 models of 10,829 numbers: a flat tail of 10)
+// it gives the ops' bits, clipped rows, unclipped rows and zero gradients alike.
+TEST_F(NativeTraining, FusedRmspropGivesTheOpsBits) {
+  const FusedRmsprop* fused = FusedRmsprop::ForThisLibTorch();
+  ASSERT_NE(fused, nullptr);
+  const int64_t M = 50, P = 10829;
+  at::Tensor g = at::arange(M * P, at::kFloat).mul_(0.377f).sin_().view({M, P});
+  g.narrow(0, 0, 1).mul_(1e-4f);  // a row below the clipping norm
+  g.narrow(0, 1, 1).zero_();
+  const at::Tensor sq = at::arange(M * P, at::kFloat).mul_(0.11f).cos_().abs_().mul_(1e-3f).view({M, P});
+  const at::Tensor p = at::arange(M * P, at::kFloat).mul_(0.7f).sin_().view({M, P});
+  const at::Tensor norm = g.mul(g).sum(1, true).sqrt_().contiguous();
+  for (const RmspropStep step : {RmspropStep{0.5, 0.99, 1e-5, 7e-4}, RmspropStep{1e9, 0.9, 1e-8, 0.01}}) {
+    at::Tensor g1 = g.clone(), sq1 = sq.clone(), p1 = p.clone();
+    ClipAndRmspropOps(g1, sq1, p1, norm, step);
+    at::Tensor g2 = g.clone(), sq2 = sq.clone(), p2 = p.clone();
+    fused->Apply(norm.data_ptr<float>(), g2.data_ptr<float>(), sq2.data_ptr<float>(), p2.data_ptr<float>(), M, P,
+                 step);
+    EXPECT_TRUE(at::equal(g1, g2));
+    EXPECT_TRUE(at::equal(sq1, sq2));
+    EXPECT_TRUE(at::equal(p1, p2));
+    EXPECT_FALSE(at::equal(p1, p));  // the step moved the parameters
+  }
 }
 
 TEST_F(NativeTraining, TheEnvironmentVariableTurnsItOff) {

@@ -1,11 +1,14 @@
 // One A2C update: a rollout, SB3's compute_returns_and_advantage (GAE), the
 // loss gradients at the networks' outputs, backpropagation by hand, per-model
-// gradient clipping and RMSprop as whole-tensor operations.
+// gradient clipping and RMSprop (fused into one pass on the native engine:
+// fused_rmsprop.h; else whole-tensor operations).
 #include <ATen/ATen.h>
+#include <ATen/Parallel.h>
 
 #include <cmath>
 
 #include "a2c_impl.h"
+#include "fused_rmsprop.h"
 
 namespace symx {
 
@@ -87,11 +90,15 @@ void A2CEnsemble::Impl::OutputGradients(const float* log_std_data) {
 void A2CEnsemble::Impl::ApplyGradients() {
   BackwardInto(pa, ga, X, H1a, H2a, dMU);
   BackwardInto(pc, gc, X, H1c, H2c, dV);
-  at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_();
-  at::Tensor coef = at::clamp_max(norm.add_(1e-6).reciprocal_().mul_(hp.max_grad_norm), 1.0);
-  grads.mul_(coef);
-  square_avg.mul_(hp.rms_alpha).addcmul_(grads, grads, 1.0 - hp.rms_alpha);
-  params.addcdiv_(grads, square_avg.sqrt().add_(hp.rms_eps), -hp.learning_rate);
+  const at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_().contiguous();
+  const RmspropStep step{hp.max_grad_norm, hp.rms_alpha, hp.rms_eps, hp.learning_rate};
+  const FusedRmsprop* fused = native ? FusedRmsprop::ForThisLibTorch() : nullptr;
+  if (fused != nullptr && at::get_num_threads() == 1) {
+    fused->Apply(norm.data_ptr<float>(), grads.data_ptr<float>(), square_avg.data_ptr<float>(),
+                 params.data_ptr<float>(), M, P, step);
+  } else {
+    ClipAndRmspropOps(grads, square_avg, params, norm, step);
+  }
   ++update_count;
 }
 
