@@ -128,13 +128,18 @@ TEST(Reacher, ObservationLayoutAtAKnownState) {
   EXPECT_EQ(o4[10], 0.0f) << "dz: the fingertip and the target are both at z 0.01";
 }
 
-// ReacherModel() skips the collision stage (mjDSBL_CONTACT); on Gymnasium's
-// model as compiled, with contacts on, every number comes out the same.
-TEST(Reacher, ContactOffChangesNothing) {
+// ReacherModel() skips the collision stage (mjDSBL_CONTACT) and sizes its
+// mjData for this model (constraint rows, contacts, stack); on Gymnasium's
+// model as compiled, with contacts on and MuJoCo's default sizes, every number
+// comes out the same, joint1's limit constraint included.
+TEST(Reacher, ContactOffAndSmallerSizesChangeNothing) {
   mjModel* gym = LoadBuiltinMjcf("reacher.xml", kReacherMjcf);
   const mjModel* ours = ReacherModel();
   EXPECT_EQ(gym->opt.disableflags & mjDSBL_CONTACT, 0);
   EXPECT_NE(ours->opt.disableflags & mjDSBL_CONTACT, 0);
+  EXPECT_LT(ours->njmax, gym->njmax);
+  EXPECT_LT(ours->nconmax, gym->nconmax);
+  EXPECT_LT(ours->nstack, gym->nstack);
   mjData* a = mj_makeData(gym);
   mjData* b = mj_makeData(ours);
   SplitMix64 rng(11);

@@ -71,7 +71,7 @@ mjModel* CompileBuiltin() {
   g_ids.target = target;
   // Every geom has contype 0, so no pair can collide (ncon is always 0):
   // skipping the collision stage changes no number and saves about a quarter
-  // of mj_step's time (tests/reacher_test.cc ContactOffChangesNothing).
+  // of mj_step's time (tests/reacher_test.cc ContactOffAndSmallerSizesChangeNothing).
   model->opt.disableflags |= mjDSBL_CONTACT;
   // MuJoCo's default sizes are for far larger models: 500 constraint rows and
   // 100 contacts make a 3.2 MB mjData buffer, which mj_resetData clears at
@@ -80,7 +80,7 @@ mjModel* CompileBuiltin() {
   // row per side), no contacts, and a physics step takes 146 stack numbers
   // (d->maxuse_stack): 64 rows, 8 contacts and 16k numbers keep a margin of
   // 10x to 100x; an overflow would be MuJoCo's warning or error, not a crash.
-  // No number changes (tests/reacher_test.cc, the reacher results).
+  // No number changes (ContactOffAndSmallerSizesChangeNothing, the reacher results).
   model->njmax = std::min(model->njmax, 64);
   model->nconmax = std::min(model->nconmax, 8);
   model->nstack = std::min(model->nstack, 1 << 14);
