@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Regenerates the README's speed table from the benchmarks, on this machine, today.
 
-    /usr/bin/python3 scripts/speed_table.py [--build DIR] [--readme FILE]   (about 3 min on 2 cores)
+    /usr/bin/python3 scripts/speed_table.py [--build DIR] [--readme FILE]   (about 2 min on 2 cores)
     /usr/bin/python3 scripts/speed_table.py --check [--readme FILE]         (no benchmark runs)
 
 Runs every benchmark the table quotes (env_bench, job_cost_bench, runtime_bench, train_bench,
@@ -92,6 +92,8 @@ def status(met):
 
 
 def k(rate):
+    if rate < 1e4:
+        return f"{rate / 1e3:.1f}k"
     return f"{rate / 1e3:.0f}k" if rate < 1e6 else f"{rate / 1e6:.2f}M"
 
 
@@ -136,7 +138,7 @@ def measure(build):
     rows.append(("engine (native model) vs the same model on TorchScript, one thread",
                  f"{k(engine)} vs {k(torchscript)} control steps/s: {engine / torchscript:.2f}x; critic "
                  f"{1e6 / row_native:.3f} vs {1e6 / row_ts:.3f} us/row at 300 rows ({gflops:.1f} GFLOP/s)",
-                 f"per row <= 1.5x the {LIMIT_GFLOPS:.0f} GFLOP/s limit ({LIMIT_GFLOPS / gflops:.1f}x: "
+                 f"per row <= 1.5x the {LIMIT_GFLOPS:.0f} GFLOP/s limit ({LIMIT_GFLOPS / gflops:.2f}x: "
                  f"{status(LIMIT_GFLOPS / gflops <= 1.5)})", "`build/bin/runtime_bench`"))
     rows.append(("engine vs naive loop (one env, one unbatched TorchScript call per query), one thread each",
                  f"{k(engine)} vs {k(naive)} control steps/s: {engine / naive:.1f}x",
