@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -30,7 +31,12 @@ void Product(bool native, const at::Tensor& a, const at::Tensor& b, float beta, 
   const int64_t batches = a.size(0);
   const bool small = a.size(2) * a.size(1) * b.size(2) < 400;
   if (native && !small && batches > 0 && nk::AtenGemm(Slice(a, 0), Slice(b, 0), beta, Slice(out, 0))) {
-    for (int64_t k = 1; k < batches; ++k) nk::AtenGemm(Slice(a, k), Slice(b, k), beta, Slice(out, k));
+    for (int64_t k = 1; k < batches; ++k) {
+      // every batch has batch 0's sizes and strides, so the same call
+      if (!nk::AtenGemm(Slice(a, k), Slice(b, k), beta, Slice(out, k))) {
+        throw std::logic_error("batched_mlp: batch " + std::to_string(k) + " of a product took another path");
+      }
+    }
     return;
   }
   if (beta == 0.0f) {
