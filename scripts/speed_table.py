@@ -1,13 +1,14 @@
 #!/usr/bin/env python3
 """Regenerates the README's speed table from the benchmarks, on this machine, today.
 
-    /usr/bin/python3 scripts/speed_table.py [--build DIR] [--readme FILE]   (about 2 min on 2 cores)
+    /usr/bin/python3 scripts/speed_table.py [--build DIR] [--readme FILE]   (about 4 min on 2 cores: 3 runs of each)
     /usr/bin/python3 scripts/speed_table.py --check [--readme FILE]         (no benchmark runs)
 
 Runs every benchmark the table quotes (env_bench, job_cost_bench, runtime_bench, train_bench,
 reacher_bench, bench/python_loop_bench.py) and the paper's Experiment 1 through `symx run`,
-takes the numbers from their JSON output (Google Benchmark's --benchmark_out) or their summary
-line, computes each ratio from the two rates of the same run, and writes the table, the machine
+takes the median of three runs of each number from their JSON output (Google Benchmark's
+--benchmark_out and --benchmark_repetitions) or their summary line, computes each ratio from the
+two rates of the same run, and writes the table, the machine
 and the date between the README's speed-table markers (atomically: a temp file, then rename).
 A goal's status (met / not met) is computed from the number, against shared/spec/targets.md
 and issue 15. --check only verifies that the README holds one generated block, so that a hand
@@ -47,17 +48,28 @@ def run(cmd, **kw):
         fail(f"{' '.join(cmd)}: exit {e.returncode}: {tail[0]}")
 
 
+REPETITIONS = 3  # every number is the median of this many runs (--repetitions)
+
+
+def median(values):
+    values = sorted(values)
+    return values[len(values) // 2] if len(values) % 2 else 0.5 * (values[len(values) // 2 - 1] + values[len(values) // 2])
+
+
 def bench(build, name, *args):
-    """items/s (or the adjusted real time in s) of each run of a Google Benchmark binary."""
+    """items/s (or the adjusted real time in s) of each benchmark of a Google Benchmark binary, the
+    median of its repetitions."""
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, "out.json")
         run([os.path.join(build, "bin", name), f"--benchmark_out={out}", "--benchmark_out_format=json",
-             "--benchmark_color=false", *args])
+             "--benchmark_color=false", f"--benchmark_repetitions={REPETITIONS}",
+             "--benchmark_report_aggregates_only=true", *args])
         with open(out) as f:
             data = json.load(f)
     runs = {}
     for b in data["benchmarks"]:
-        if b.get("run_type", "iteration") != "iteration" or b.get("error_occurred"):
+        single = REPETITIONS == 1 and b.get("run_type", "iteration") == "iteration"
+        if not (single or b.get("aggregate_name") == "median") or b.get("error_occurred"):
             continue
         scale = {"ns": 1e-9, "us": 1e-6, "ms": 1e-3, "s": 1.0}[b.get("time_unit", "ns")]
         runs[b["run_name"]] = {"rate": b.get("items_per_second", 0.0), "seconds": b["real_time"] * scale, **b}
@@ -79,12 +91,14 @@ def time_command(cmd):
 
 
 def symx_run(build, args):
-    """(evaluation s, wall s, peak MB) of one symx run into a fresh folder."""
-    with tempfile.TemporaryDirectory() as out:
-        wall, peak = time_command([os.path.join(build, "bin", "symx"), "run", *args, "-o", out])
-        with open(os.path.join(out, "summary.json")) as f:
-            evaluation = json.load(f)["provenance"]["evaluation_seconds"]
-    return evaluation, wall, peak
+    """(evaluation s, wall s, peak MB) of symx run into a fresh folder, each the median of the runs."""
+    results = []
+    for _ in range(REPETITIONS):
+        with tempfile.TemporaryDirectory() as out:
+            wall, peak = time_command([os.path.join(build, "bin", "symx"), "run", *args, "-o", out])
+            with open(os.path.join(out, "summary.json")) as f:
+                results.append((json.load(f)["provenance"]["evaluation_seconds"], wall, peak))
+    return tuple(median([r[i] for r in results]) for i in range(3))
 
 
 def status(met):
@@ -144,11 +158,14 @@ def measure(build):
                  f"{k(engine)} vs {k(naive)} control steps/s: {engine / naive:.1f}x",
                  f">= 10x ({status(engine / naive >= 10)})", "`build/bin/runtime_bench`"))
 
-    line = run(["/usr/bin/python3", "bench/python_loop_bench.py", build]).stdout.strip().splitlines()[-1]
-    m = re.search(r"loop ([\d,]+) control steps/s, symx engine ([\d,]+) control steps/s", line)
-    if not m:
-        fail(f"bench/python_loop_bench.py: unexpected output: {line}")
-    python, ours = (float(g.replace(",", "")) for g in m.groups())
+    pairs = []
+    for _ in range(REPETITIONS):
+        line = run(["/usr/bin/python3", "bench/python_loop_bench.py", build]).stdout.strip().splitlines()[-1]
+        m = re.search(r"loop ([\d,]+) control steps/s, symx engine ([\d,]+) control steps/s", line)
+        if not m:
+            fail(f"bench/python_loop_bench.py: unexpected output: {line}")
+        pairs.append(tuple(float(g.replace(",", "")) for g in m.groups()))
+    python, ours = min(pairs, key=lambda p: abs(p[1] / p[0] - median([q[1] / q[0] for q in pairs])))  # the median run
     rows.append(("engine vs a Python per-step loop (TorchScript model, NumPy env twin), one thread each",
                  f"{k(ours)} vs {k(python)} control steps/s: {ours / python:.0f}x",
                  f">= 100x ({status(ours / python >= 100)})", "`/usr/bin/python3 bench/python_loop_bench.py`"))
@@ -196,8 +213,9 @@ def block(rows):
     date = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     lines = [BEGIN,
              f"Measured {date} on {cpu}, Release build of {commit}, by `/usr/bin/python3 "
-             "scripts/speed_table.py` (every number below is from that one run; each ratio from two rates "
-             "of the same run).", "",
+             f"scripts/speed_table.py`: each number the median of {REPETITIONS} runs, each ratio from two "
+             "medians of the same invocation. On this shared machine single runs spread by up to 1.3x, so a goal "
+             "near its bound can read met in one table and not in the next.", "",
              HEADER, "|---|---|---|---|"]
     lines += [f"| {a} | {b} | {c} | {d} |" for a, b, c, d in rows]
     lines.append(END)
@@ -224,11 +242,14 @@ def check(readme):
 
 
 def main():
+    global REPETITIONS
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--build", default=os.path.join(ROOT, "build"), help="build folder (default: build)")
     parser.add_argument("--readme", default=os.path.join(ROOT, "README.md"), help="README to update")
     parser.add_argument("--check", action="store_true", help="only check the README's generated block")
+    parser.add_argument("--repetitions", type=int, default=REPETITIONS, help="runs per number, the median kept")
     args = parser.parse_args()
+    REPETITIONS = max(1, args.repetitions)
     if args.check:
         check(args.readme)
         return
