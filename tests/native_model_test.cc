@@ -1,6 +1,7 @@
 // The native engine of ActorCriticModel (runtime/src/native_mlp.h): trainer
 // exports run without the TorchScript interpreter and give the same bits;
 // every other module stays on TorchScript.
+#include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -64,10 +65,15 @@ TEST(NativeModel, AModuleThatOnlyLooksLikeAnExportStaysOnTorchScript) {
   // the buffers and attributes of an export, but relu: the probe at load sees other numbers
   const std::string dir = testing::MakeTempDir();
   testing::SaveExportLikeModel(dir + "/relu.pt", 4, "relu");
-  EXPECT_STREQ(ActorCriticModel::Load(dir + "/relu.pt", 15, 6)->engine(), "torchscript");
+  const auto relu = ActorCriticModel::Load(dir + "/relu.pt", 15, 6);
+  EXPECT_STREQ(relu->engine(), "torchscript");
+  EXPECT_EQ(relu->engine_reason(),
+            "the native engine's numbers differ from the TorchScript methods' on the probe batches");
   // and a module with other buffer names
   testing::SaveRandomMlpModel(dir + "/other.pt", 5);
-  EXPECT_STREQ(ActorCriticModel::Load(dir + "/other.pt", 15, 6)->engine(), "torchscript");
+  const auto other = ActorCriticModel::Load(dir + "/other.pt", 15, 6);
+  EXPECT_STREQ(other->engine(), "torchscript");
+  EXPECT_THAT(other->engine_reason(), ::testing::HasSubstr("obs_mean"));
 }
 
 TEST(NativeModel, TheEnvironmentVariableTurnsItOff) {
@@ -76,7 +82,12 @@ TEST(NativeModel, TheEnvironmentVariableTurnsItOff) {
   const auto forced = ActorCriticModel::Load(path, 15, 6);
   ::unsetenv("SYMX_MODEL_ENGINE");
   EXPECT_STREQ(forced->engine(), "torchscript");
-  EXPECT_STREQ(ActorCriticModel::Load(path, 15, 6)->engine(), "native");
+  EXPECT_EQ(forced->engine_reason(), "SYMX_MODEL_ENGINE=torchscript");
+  const auto native = ActorCriticModel::Load(path, 15, 6);
+  EXPECT_STREQ(native->engine(), "native");
+  EXPECT_EQ(native->engine_reason(), "");
+  EXPECT_EQ(ActorCriticModel::Load(path, 15, 6, "widowx_reach", ModelEngine::kTorchScript)->engine_reason(),
+            "the caller asked for TorchScript");
 }
 
 TEST(NativeModel, ANanObservationIsTheSameErrorAsOnTorchScript) {

@@ -127,12 +127,14 @@ TEST_F(NativeTraining, TheEnvironmentVariableTurnsItOff) {
   unsetenv("SYMX_TRAIN_ENGINE");
   A2CEnsemble on({1}, A2CHyperParams{}, MakeTask("widowx_reach"));
   EXPECT_STREQ(off.engine(), "libtorch");
+  EXPECT_EQ(off.engine_reason(), "SYMX_TRAIN_ENGINE=libtorch");
   EXPECT_STREQ(on.engine(), "native");
+  EXPECT_EQ(on.engine_reason(), "");
 }
 
 // A LibTorch whose tanh is not Sleef's (ATEN_CPU_CAPABILITY=default: ATen's
 // scalar kernels) fails the probe at the first ensemble, and the real symx
-// train then says it trained on LibTorch's ops.
+// train then says it trained on LibTorch's ops, and why.
 TEST_F(NativeTraining, KernelsThatDifferFromLibTorchsOpsAreNotUsed) {
   const std::string dir = testing::MakeTempDir();
   auto train = [&](const std::string& env, const std::string& output) {
@@ -146,7 +148,10 @@ TEST_F(NativeTraining, KernelsThatDifferFromLibTorchsOpsAreNotUsed) {
   EXPECT_NE(normal.output.find("(1 threads, native engine)"), std::string::npos) << normal.output;
   const testing::ShellResult scalar = train("ATEN_CPU_CAPABILITY=default", "scalar");
   EXPECT_EQ(scalar.status, 0) << scalar.output;
-  EXPECT_NE(scalar.output.find("(1 threads, libtorch engine)"), std::string::npos) << scalar.output;
+  EXPECT_NE(scalar.output.find("(1 threads, libtorch engine: the native kernels differ from this LibTorch's ops "
+                               "on the probe batch)"),
+            std::string::npos)
+      << scalar.output;
 }
 
 }  // namespace

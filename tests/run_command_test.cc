@@ -81,6 +81,10 @@ TEST_F(RunCommandTest, WritesTheResultsFolder) {
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, AllOf(HasSubstr("6 jobs"), HasSubstr("success %"), HasSubstr("reflection"),
                               HasSubstr("identity"), HasSubstr("rotate_base+reflect_y")));
+  // the test's models are not the exporter's layout: the run says so, last, with the first one's reason
+  EXPECT_THAT(r.output, ::testing::EndsWith("symx run: note: 2 of 2 models ran on the TorchScript interpreter, not "
+                                            "the native engine (slower); " + dir_ + "/models/m0.pt: 'obs_mean' has "
+                                            "another dtype or shape\n"));
   const std::string out = dir_ + "/results";
   EXPECT_TRUE(fs::exists(out + "/config.resolved.yaml"));
   EXPECT_EQ(Lines(out + "/episodes.csv"), 1 + 2 * 3 * 8);

@@ -22,8 +22,8 @@ void A2CEnsemble::Impl::Allocate() {
   params = at::zeros({M, P}, f);
   grads = at::zeros({M, P}, f);
   square_avg = at::zeros({M, P}, f);
-  std::string why_not_native;
   native = NativeTrainingKernels(&why_not_native);
+  if (native) why_not_native.clear();
   pa = MakeViews(params, actor, native);
   pc = MakeViews(params, critic, native);
   ga = MakeViews(grads, actor, native);
@@ -177,6 +177,7 @@ int64_t A2CEnsemble::steps_per_model() const { return impl_->update_count * impl
 int64_t A2CEnsemble::updates() const { return impl_->update_count; }
 int A2CEnsemble::num_parameters() const { return impl_->P; }
 const char* A2CEnsemble::engine() const { return impl_->native ? "native" : "libtorch"; }
+const std::string& A2CEnsemble::engine_reason() const { return impl_->why_not_native; }
 
 const std::vector<EpisodeRecord>& A2CEnsemble::episodes(int model) const {
   impl_->CheckModel(model);

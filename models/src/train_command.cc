@@ -62,7 +62,7 @@ struct TrainRun {
   std::string first_error;
   size_t next_chunk = 0;
   std::vector<std::string> summary;  // a line per finished model
-  std::string engine;                 // the ensembles' engine ("native" or "libtorch")
+  std::string engine;                 // "native engine", or "libtorch engine: " and why
   std::atomic<size_t> models_done{0};  // written, for the progress line
 };
 
@@ -179,7 +179,11 @@ void TrainChunk(TrainRun& run, const Chunk& chunk, const std::string& folder,
   A2CEnsemble ens(chunk.seeds, run.c.hp, run.c.task);
   {
     std::lock_guard<std::mutex> lock(run.mutex);
-    if (run.engine.empty()) run.engine = ens.engine();
+    if (run.engine.empty()) {
+      run.engine = ens.engine();
+      if (!ens.engine_reason().empty()) run.engine += " engine: " + ens.engine_reason();
+      else run.engine += " engine";
+    }
   }
   const int64_t m = ens.num_models();
   int64_t reported = 0;
@@ -399,7 +403,7 @@ int RunTrainCommand(const std::string& config_path, bool show_progress) {
   for (const auto& line : run.summary) std::cout << line << "\n";
   const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   const std::string ranks = world->distributed() ? fmt::format(" on {} ranks", world->size()) : "";
-  const std::string engine = run.engine.empty() ? "" : ", " + run.engine + " engine";
+  const std::string engine = run.engine.empty() ? "" : ", " + run.engine;
   std::cout << fmt::format("train: {} models x {} steps in {:.1f} s ({} threads{}{}) -> {}\n",
                            todo.size(), steps, total, threads, ranks, engine, c.output);
   if (c.log && c.figures) DrawLearningCurves(c.output);

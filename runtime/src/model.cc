@@ -31,6 +31,7 @@ struct ActorCriticModel::Impl {
   std::optional<torch::jit::Method> q;  // optional: choose: q needs it
   // the same numbers without the interpreter, where they were checked equal (native_mlp.h)
   std::unique_ptr<NativeActorCritic> native;
+  std::string why_torchscript;  // why native is null, for engine_reason()
 };
 
 namespace {
@@ -288,28 +289,34 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
     }
     throw;
   }
+  Impl& state = *model->impl_;
   const char* forced = std::getenv("SYMX_MODEL_ENGINE");
-  if (forced != nullptr && std::string(forced) == "torchscript") engine = ModelEngine::kTorchScript;
-  if (engine == ModelEngine::kAuto) {
-    Impl& impl = *model->impl_;
+  if (forced != nullptr && std::string(forced) == "torchscript") {
+    state.why_torchscript = "SYMX_MODEL_ENGINE=torchscript";
+  } else if (engine == ModelEngine::kTorchScript) {
+    state.why_torchscript = "the caller asked for TorchScript";
+  } else {
     std::string why;
     try {
-      impl.native = NativeActorCritic::FromModule(impl.module, obs_dim, act_dim, &why);
+      state.native = NativeActorCritic::FromModule(state.module, obs_dim, act_dim, &why);
       c10::InferenceMode guard;
-      if (impl.native && !SameAsTorchScript(*impl.value, *impl.act, *impl.native, obs_dim, act_dim)) {
-        impl.native.reset();
+      if (state.native && !SameAsTorchScript(*state.value, *state.act, *state.native, obs_dim, act_dim)) {
+        state.native.reset();
+        why = "the native engine's numbers differ from the TorchScript methods' on the probe batches";
       }
-    } catch (const std::exception&) {
+    } catch (const std::exception& e) {
       // an odd buffer (sparse, quantized, ...) or a probe call that throws: the TorchScript
       // methods already passed their checks, so the model stays on them
-      impl.native.reset();
+      state.native.reset();
+      why = std::string("the native engine failed on it: ") + OneLine(e.what());
     }
-    if (impl.native && !impl.q) {
+    if (!state.native) state.why_torchscript = why.empty() ? "not a network the native engine computes" : why;
+    if (state.native && !state.q) {
       // nothing calls the interpreter any more: its module, code and graphs go (a few
       // hundred kB a model), so that a run's memory hardly grows with its number of models
-      impl.value.reset();
-      impl.act.reset();
-      impl.module = torch::jit::Module();
+      state.value.reset();
+      state.act.reset();
+      state.module = torch::jit::Module();
     }
   }
   return model;
@@ -346,6 +353,7 @@ void ActorCriticModel::Q(const float* obs, const float* act, int64_t rows, float
 
 bool ActorCriticModel::has_q() const { return impl_->q.has_value(); }
 const char* ActorCriticModel::engine() const { return impl_->native ? "native" : "torchscript"; }
+const std::string& ActorCriticModel::engine_reason() const { return impl_->why_torchscript; }
 
 const std::string& ActorCriticModel::path() const { return impl_->path; }
 int ActorCriticModel::obs_dim() const { return impl_->obs_dim; }

@@ -199,6 +199,22 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
   }
 }
 
+// Models the native engine does not compute ran on the TorchScript
+// interpreter, several times slower: say how many and why (the first one's),
+// after the results, so that a failed run still ends in its one error line.
+void PrintInterpretedModels(const ModelMap& models) {
+  std::size_t interpreted = 0;
+  const ActorCriticModel* first = nullptr;
+  for (const auto& [file, model] : models) {
+    if (std::string(model->engine()) == "native") continue;
+    if (interpreted++ == 0) first = model.get();
+  }
+  if (first == nullptr) return;
+  std::fflush(stdout);  // after the table and the figures' line, also in a pipe
+  std::fprintf(stderr, "symx run: note: %zu of %zu models ran on the TorchScript interpreter, not the native engine "
+               "(slower); %s: %s\n", interpreted, models.size(), first->path().c_str(), first->engine_reason().c_str());
+}
+
 }  // namespace
 
 int RunCommand(const std::string& config_path, const RunOptions& options) {
@@ -262,6 +278,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
       return kExitInterrupted;
     }
     ReportResults(config, jobs, run);
+    PrintInterpretedModels(models);
     return 0;
   } catch (const std::exception& e) {
     if (world->distributed() && !served) EndBeforeStart(*world);

@@ -78,6 +78,8 @@ class A2CEnsemble {
   // bits, faster) or "libtorch" (its ops; SYMX_TRAIN_ENGINE=libtorch, or the
   // kernels are not in this process), chosen at construction.
   const char* engine() const;
+  // Why the "libtorch" engine runs (e.g. "SYMX_TRAIN_ENGINE=libtorch"); empty on "native".
+  const std::string& engine_reason() const;
 
   // Finished training episodes of a model, in order.
   const std::vector<EpisodeRecord>& episodes(int model) const;

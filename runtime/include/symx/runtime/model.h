@@ -46,6 +46,9 @@ class ActorCriticModel {
   bool has_q() const;
   // "native" or "torchscript": which engine computes Value and Act
   const char* engine() const;
+  // Why TorchScript computes them (one line, e.g. "SYMX_MODEL_ENGINE=torchscript"
+  // or the buffer the native engine did not find); empty on "native".
+  const std::string& engine_reason() const;
 
   const std::string& path() const;
   int obs_dim() const;
