@@ -249,6 +249,7 @@ std::vector<std::string> PyPolicy::plugin_files() const {
 const TaskSpec& PyPolicy::spec() const { return config_.env.task->spec(); }
 const std::string& PyPolicy::model_path() const { return model_->path(); }
 const char* PyPolicy::model_engine() const { return model_->engine(); }
+const std::string& PyPolicy::model_engine_reason() const { return model_->engine_reason(); }
 const char* PyPolicy::choose() const { return ChooseModeName(policy_.mode); }
 
 void RegisterPolicy(py::module_& m) {
@@ -283,6 +284,8 @@ Policy.from_config(path, policy="reflection", model=None)
       .def_property_readonly("model", &PyPolicy::model_path)
       .def_property_readonly("engine", &PyPolicy::model_engine,
                              "'native' or 'torchscript': which engine runs the model (docs/performance.md)")
+      .def_property_readonly("engine_reason", &PyPolicy::model_engine_reason,
+                             "why the model runs on TorchScript; '' on the native engine")
       .def_property_readonly("obs_dim", [](const PyPolicy& p) { return p.spec().obs_dim; })
       .def_property_readonly("act_dim", [](const PyPolicy& p) { return p.spec().act_dim; })
       .def("__repr__", [](const PyPolicy& p) {

@@ -38,6 +38,7 @@ class PyPolicy {
   const std::string& name() const { return policy_.name; }
   const std::string& model_path() const;
   const char* model_engine() const;
+  const std::string& model_engine_reason() const;
   const char* choose() const;
   std::vector<std::string> plugin_files() const;
 

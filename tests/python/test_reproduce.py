@@ -65,7 +65,7 @@ def test_loop_reproduces_symx_run(tmp_path):
     for name in POLICIES:
         policy = symx.Policy.from_config(config, policy=name, model="exp1/" + MODEL.stem)
         # the native engine inside Python too (LibTorch's BLAS and Sleef are not global there)
-        assert policy.engine == "native"
+        assert policy.engine == "native" and policy.engine_reason == ""
         # as symx run's episode loop: a finished slot stays as it ended
         env = symx.make_env("widowx_reach", 12, autoreset="disabled")
         episodes = play(policy, env, seed=5, first=0, n_steps=env.episode_steps)
@@ -122,3 +122,13 @@ def test_run_overrides(tmp_path):
     assert summary["episodes_per_model"] == 3
     rows = list(csv.DictReader((tmp_path / "o" / "episodes.csv").read_text().splitlines()))
     assert [(r["policy"], r["episode"], r["seed"]) for r in rows] == [("reflection", str(k), "7") for k in range(3)]
+
+
+def test_the_engine_says_why_it_is_torchscript(tmp_path, monkeypatch):
+    config = write_config(tmp_path, episodes=2, seed=1)
+    monkeypatch.setenv("SYMX_MODEL_ENGINE", "torchscript")
+    forced = symx.Policy.from_config(config, policy="reflection", model="exp1/" + MODEL.stem)
+    assert (forced.engine, forced.engine_reason) == ("torchscript", "SYMX_MODEL_ENGINE=torchscript")
+    monkeypatch.delenv("SYMX_MODEL_ENGINE")
+    native = symx.Policy.from_config(config, policy="reflection", model="exp1/" + MODEL.stem)
+    assert (native.engine, native.engine_reason) == ("native", "")
