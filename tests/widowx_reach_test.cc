@@ -76,14 +76,20 @@ TEST(WidowXKinematics, WristRollDoesNotMoveTheEndEffector) {
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(a[k], b[k], 1e-12);
 }
 
-// The EE chain replay (only the EE's bodies posed) gives mj_kinematics'
-// site_xpos bit for bit, over random joints beyond the limits.
+// The EE chain replay (only the EE's bodies posed, MuJoCo's arithmetic
+// inline) gives mj_kinematics' site_xpos bit for bit, over random joints
+// beyond the limits, some exactly 0 (MuJoCo's shortcut for a zero angle),
+// tiny or a multiple of pi/2.
 void ExpectChainEqualsFullKinematics(std::shared_ptr<const WidowXModel> model) {
   WidowXKinematics fk(std::move(model));
   SplitMix64 rng(7);
-  for (int trial = 0; trial < 2000; ++trial) {
+  const double special[] = {0.0, -0.0, 1e-300, -1e-17, M_PI_2, -M_PI, 2 * M_PI};
+  for (int trial = 0; trial < 20000; ++trial) {
     double q[kNumJoints];
-    for (double& v : q) v = rng.Uniform(-4.0, 4.0);
+    for (double& v : q) {
+      v = rng.Uniform(-4.0, 4.0);
+      if (trial % 2 == 1 && rng.Uniform(0.0, 1.0) < 0.3) v = special[trial % 7];
+    }
     const auto chain = fk.EndEffector(q);
     const auto full = fk.EndEffectorFullKinematics(q);
     for (int k = 0; k < 3; ++k) ASSERT_EQ(chain[k], full[k]) << "trial " << trial << " axis " << k;
@@ -109,6 +115,37 @@ TEST(WidowXKinematics, ChainReplayHandlesOffsetJointsSlidesAndSiteOffsets) {
                          "</body></body></body></worldbody></mujoco>";
   auto model = WidowXModel::Load(path);
   EXPECT_EQ(model->ee_chain().size(), 3u);
+  ExpectChainEqualsFullKinematics(model);
+}
+
+TEST(WidowXKinematics, ChainReplayOnGenericGeometry) {
+  // no zero in any position, axis or quaternion, so that every operation of the replay shows in the bits
+  const std::string path = testing::TempDir() + "/generic.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
+                         "<body pos='0.013 -0.021 0.1' quat='0.9 0.1 0.3 0.2'>"
+                         "<joint name='joint_1' axis='0.3 -0.2 0.9' pos='0.011 0.007 -0.013'/><geom size='0.02'/>"
+                         "<body pos='0.05 0.017 0.1' quat='0.8 -0.3 0.2 0.4'><joint type='slide' axis='0.7 0.2 -0.1'/>"
+                         "<joint name='joint_2' axis='-0.1 0.9 0.3' pos='0.019 0.023 0.031'/><geom size='0.02'/>"
+                         "<body pos='0.021 -0.032 0.1' euler='0.3 0.2 0.1'>"
+                         "<joint name='joint_3' axis='1 1 0.2' pos='-0.012 0.014 0.016'/>"
+                         "<joint name='joint_4' axis='0.1 1 -0.3' pos='0.005 -0.006 0.007'/>"
+                         "<joint name='joint_5' axis='0.2 -0.3 1' pos='0.009 0.008 0.01'/><geom size='0.02'/>"
+                         "<site name='ee' pos='0.011 0.023 0.052' quat='0.7 0.7 0.1 0'/>"
+                         "</body></body></body></worldbody></mujoco>";
+  ExpectChainEqualsFullKinematics(WidowXModel::Load(path));
+}
+
+TEST(WidowXKinematics, ChainReplayOfASiteAtItsBodysCentreOfMass) {
+  // the site sits on its body's inertial frame (MuJoCo's sameframe 2: site_xpos is the body's xipos)
+  const std::string path = testing::TempDir() + "/com_site.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
+                         "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><geom size='0.02'/>"
+                         "<body pos='0.05 0 0.1'><joint name='joint_2' axis='0 1 0'/><geom size='0.02'/>"
+                         "<body pos='0 0 0.1'><joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
+                         "<joint name='joint_5' axis='0 0 1'/><geom pos='0.05 0 0' size='0.02'/>"
+                         "<site name='ee' pos='0.05 0 0'/></body></body></body></worldbody></mujoco>";
+  auto model = WidowXModel::Load(path);
+  ASSERT_EQ(model->model()->site_sameframe[model->ee_site()], 2);
   ExpectChainEqualsFullKinematics(model);
 }
 

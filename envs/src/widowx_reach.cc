@@ -10,6 +10,7 @@
 
 #include "symx/envs/mujoco_handlers.h"
 #include "symx/envs/seeding.h"
+#include "mujoco_spatial.h"
 
 namespace symx {
 
@@ -52,37 +53,39 @@ std::vector<int> EeChain(const mjModel* m, int site) {
   return chain;
 }
 
-// mj_kinematics' pose of body i from its parent's (MuJoCo 2.2,
-// engine_core_smooth.c), for hinge and slide joints: the same calls in the
-// same order, so the same bits. Writes xpos, xquat, xmat of body i.
+// mj_kinematics' pose of body i from its parent's (MuJoCo 2.2.2,
+// engine_core_smooth.c), for hinge and slide joints: the same operations in
+// the same order (mujoco_spatial.h), so the same bits. Writes xpos, xquat,
+// xmat of body i.
 void PoseBody(const mjModel* m, mjData* d, int i) {
+  namespace mj = mujoco22;
   const int parent = m->body_parentid[i];
-  mjtNum pos[3], quat[4], vec[3], vec1[3], xaxis[3], xanchor[3], qloc[4], qtmp[4];
-  mju_rotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * parent);
-  mju_add3(pos, d->xpos + 3 * parent, vec);
-  mju_mulQuat(quat, d->xquat + 4 * parent, m->body_quat + 4 * i);
+  double pos[3], quat[4], vec[3], vec1[3], xaxis[3], xanchor[3], qloc[4];
+  mj::RotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * parent);
+  const double* ppos = d->xpos + 3 * parent;
+  pos[0] = ppos[0] + vec[0];
+  pos[1] = ppos[1] + vec[1];
+  pos[2] = ppos[2] + vec[2];
+  mj::MulQuat(quat, d->xquat + 4 * parent, m->body_quat + 4 * i);
   for (int j = m->body_jntadr[i]; j < m->body_jntadr[i] + m->body_jntnum[i]; ++j) {
-    const int qadr = m->jnt_qposadr[j];
-    mju_rotVecQuat(xaxis, m->jnt_axis + 3 * j, quat);
-    mju_rotVecQuat(xanchor, m->jnt_pos + 3 * j, quat);
-    mju_addTo3(xanchor, pos);
+    const double angle = d->qpos[m->jnt_qposadr[j]] - m->qpos0[m->jnt_qposadr[j]];
+    mj::RotVecQuat(xaxis, m->jnt_axis + 3 * j, quat);
+    mj::RotVecQuat(xanchor, m->jnt_pos + 3 * j, quat);
+    for (int k = 0; k < 3; ++k) xanchor[k] += pos[k];
     if (m->jnt_type[j] == mjJNT_SLIDE) {
-      mju_addToScl3(pos, xaxis, d->qpos[qadr] - m->qpos0[qadr]);
+      for (int k = 0; k < 3; ++k) pos[k] += xaxis[k] * angle;
     } else {  // hinge
-      mju_axisAngle2Quat(qloc, m->jnt_axis + 3 * j, d->qpos[qadr] - m->qpos0[qadr]);
-      mju_mulQuat(qtmp, quat, qloc);
-      mju_copy4(quat, qtmp);
-      mju_sub3(vec, xanchor, pos);  // correct for an off-centre rotation
-      mju_rotVecQuat(vec1, m->jnt_pos + 3 * j, quat);
-      pos[0] += (vec[0] - vec1[0]);
-      pos[1] += (vec[1] - vec1[1]);
-      pos[2] += (vec[2] - vec1[2]);
+      mj::AxisAngle2Quat(qloc, m->jnt_axis + 3 * j, angle);
+      mj::MulQuat(quat, quat, qloc);
+      for (int k = 0; k < 3; ++k) vec[k] = xanchor[k] - pos[k];  // correct for an off-centre rotation
+      mj::RotVecQuat(vec1, m->jnt_pos + 3 * j, quat);
+      for (int k = 0; k < 3; ++k) pos[k] += (vec[k] - vec1[k]);
     }
   }
-  mju_normalize4(quat);
-  mju_copy4(d->xquat + 4 * i, quat);
-  mju_copy3(d->xpos + 3 * i, pos);
-  mju_quat2Mat(d->xmat + 9 * i, quat);
+  mj::Normalize4(quat);
+  for (int k = 0; k < 4; ++k) d->xquat[4 * i + k] = quat[k];
+  mj::Copy3(d->xpos + 3 * i, pos);
+  mj::Quat2Mat(d->xmat + 9 * i, quat);
 }
 
 mjModel* CompileMjcf(const std::string& path) {
@@ -164,9 +167,15 @@ std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
   for (const int body : chain) PoseBody(m, data_, body);  // the world body was posed by the constructor
   const int site = model_->ee_site();
-  mjtNum out[3];
-  mj_local2Global(data_, out, nullptr, m->site_pos + 3 * site, m->site_quat + 4 * site, m->site_bodyid[site],
-                  m->site_sameframe[site]);
+  const int body = m->site_bodyid[site];
+  double out[3];
+  if (m->site_sameframe[site] == 2) {  // the site is the body's inertial frame: its xipos, as mj_kinematics makes it
+    mujoco22::LocalToGlobalPos(out, m->body_ipos + 3 * body, data_->xpos + 3 * body, data_->xmat + 9 * body,
+                               m->body_sameframe[body]);
+  } else {
+    mujoco22::LocalToGlobalPos(out, m->site_pos + 3 * site, data_->xpos + 3 * body, data_->xmat + 9 * body,
+                               m->site_sameframe[site]);
+  }
   return {out[0], out[1], out[2]};
 }
 
