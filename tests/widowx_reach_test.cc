@@ -94,6 +94,21 @@ void ExpectChainEqualsFullKinematics(std::shared_ptr<const WidowXModel> model) {
     const auto full = fk.EndEffectorFullKinematics(q);
     for (int k = 0; k < 3; ++k) ASSERT_EQ(chain[k], full[k]) << "trial " << trial << " axis " << k;
   }
+  // a NaN or infinite joint: NaN where MuJoCo gives NaN (no shortcut hides it)
+  for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
+    for (int j = 0; j < kNumJoints; ++j) {
+      double q[kNumJoints] = {0.1, -0.2, 0.3, -0.4, 0.5};
+      q[j] = bad;
+      const auto chain = fk.EndEffector(q);
+      const auto full = fk.EndEffectorFullKinematics(q);
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_EQ(std::isnan(chain[k]), std::isnan(full[k])) << "joint " << j << " axis " << k;
+        if (!std::isnan(full[k])) {
+          EXPECT_EQ(chain[k], full[k]) << "joint " << j << " axis " << k;
+        }
+      }
+    }
+  }
 }
 
 TEST(WidowXKinematics, ChainReplayIsMjKinematicsBitForBit) {
@@ -119,11 +134,12 @@ TEST(WidowXKinematics, ChainReplayHandlesOffsetJointsSlidesAndSiteOffsets) {
 }
 
 TEST(WidowXKinematics, ChainReplayOnGenericGeometry) {
-  // no zero in any position, axis or quaternion, so that every operation of the replay shows in the bits
+  // no zero in any position, axis or quaternion, so that every operation of the replay shows in the
+  // bits; but joint_1 at -0 (not +0: no shortcut)
   const std::string path = testing::TempDir() + "/generic.xml";
   std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
                          "<body pos='0.013 -0.021 0.1' quat='0.9 0.1 0.3 0.2'>"
-                         "<joint name='joint_1' axis='0.3 -0.2 0.9' pos='0.011 0.007 -0.013'/><geom size='0.02'/>"
+                         "<joint name='joint_1' axis='0.3 -0.2 0.9' pos='-0 0 0'/><geom size='0.02'/>"
                          "<body pos='0.05 0.017 0.1' quat='0.8 -0.3 0.2 0.4'><joint type='slide' axis='0.7 0.2 -0.1'/>"
                          "<joint name='joint_2' axis='-0.1 0.9 0.3' pos='0.019 0.023 0.031'/><geom size='0.02'/>"
                          "<body pos='0.021 -0.032 0.1' euler='0.3 0.2 0.1'>"
@@ -146,6 +162,20 @@ TEST(WidowXKinematics, ChainReplayOfASiteAtItsBodysCentreOfMass) {
                          "<site name='ee' pos='0.05 0 0'/></body></body></body></worldbody></mujoco>";
   auto model = WidowXModel::Load(path);
   ASSERT_EQ(model->model()->site_sameframe[model->ee_site()], 2);
+  ExpectChainEqualsFullKinematics(model);
+}
+
+TEST(WidowXKinematics, ChainReplayOfASiteAtTheOriginOfAJointsBody) {
+  // the site is its body's frame (sameframe 1) and that body has the joints: a NaN joint must
+  // show in the site's position, as in mj_kinematics, though the frame's origin does not move
+  const std::string path = testing::TempDir() + "/origin_site.xml";
+  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
+                         "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><joint name='joint_2' axis='0 1 0'/>"
+                         "<joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
+                         "<joint name='joint_5' axis='0 0 1'/><geom size='0.02'/><site name='ee'/>"
+                         "</body></worldbody></mujoco>";
+  auto model = WidowXModel::Load(path);
+  ASSERT_EQ(model->model()->site_sameframe[model->ee_site()], 1);
   ExpectChainEqualsFullKinematics(model);
 }
 

@@ -53,6 +53,11 @@ std::vector<int> EeChain(const mjModel* m, int site) {
   return chain;
 }
 
+// All three +0 (not -0): a point MuJoCo's rotations map to +0.
+bool IsPlusZero(const double v[3]) {
+  return v[0] == 0 && v[1] == 0 && v[2] == 0 && !std::signbit(v[0]) && !std::signbit(v[1]) && !std::signbit(v[2]);
+}
+
 // mj_kinematics' pose of body i from its parent's (MuJoCo 2.2.2,
 // engine_core_smooth.c), for hinge and slide joints: the same operations in
 // the same order (mujoco_spatial.h), so the same bits. Writes xpos, xquat,
@@ -69,6 +74,15 @@ void PoseBody(const mjModel* m, mjData* d, int i) {
   mj::MulQuat(quat, d->xquat + 4 * parent, m->body_quat + 4 * i);
   for (int j = m->body_jntadr[i]; j < m->body_jntadr[i] + m->body_jntnum[i]; ++j) {
     const double angle = d->qpos[m->jnt_qposadr[j]] - m->qpos0[m->jnt_qposadr[j]];
+    if (m->jnt_type[j] == mjJNT_HINGE && IsPlusZero(m->jnt_pos + 3 * j) && std::isfinite(angle)) {
+      // A hinge through the body's origin (every WidowX joint): MuJoCo's anchor
+      // correction rotates +0 to +0 and adds (pos - pos) - 0, which for finite
+      // numbers is pos + 0 exactly (turning a -0 into +0, as it does).
+      mj::AxisAngle2Quat(qloc, m->jnt_axis + 3 * j, angle);
+      mj::MulQuat(quat, quat, qloc);
+      for (int k = 0; k < 3; ++k) pos[k] += 0.0;
+      continue;
+    }
     mj::RotVecQuat(xaxis, m->jnt_axis + 3 * j, quat);
     mj::RotVecQuat(xanchor, m->jnt_pos + 3 * j, quat);
     for (int k = 0; k < 3; ++k) xanchor[k] += pos[k];
