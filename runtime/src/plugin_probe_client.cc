@@ -111,8 +111,13 @@ std::string ProbePlugin(int fd, const std::string& path, const std::string& name
   pid_t pid = -1;
   const int rc = ::posix_spawn(&pid, probe.c_str(), &actions, nullptr, argv.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
-  ::close(write_end.fd);
-  write_end.fd = -1;
+  // every copy of the write end closes here, so that the report reads to EOF
+  // as soon as the child exits (a copy left open made each probe wait out a
+  // 100 ms poll)
+  for (Fd* f : {&write_end, &report_hi, &plugin_hi}) {
+    ::close(f->fd);
+    f->fd = -1;
+  }
   if (rc != 0) return who + "cannot check it: cannot start " + probe + ": " + std::strerror(rc);
 
   // read the report until EOF and reap the child, all before the deadline
