@@ -3,6 +3,7 @@
 #include <cctype>
 #include <cerrno>
 #include <cfloat>
+#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -80,11 +81,19 @@ std::optional<double> ParseDouble(const std::string& text) {
   return value;
 }
 
+std::string FormatG(double value, int digits) {
+  char buf[64];
+  if (std::isfinite(value)) {
+    const auto r = std::to_chars(buf, buf + sizeof(buf), value, std::chars_format::general, digits);
+    if (r.ec == std::errc()) return std::string(buf, r.ptr);
+  }
+  std::snprintf(buf, sizeof(buf), "%.*g", digits, value);
+  return buf;
+}
+
 std::string JsonNumber(double value) {
   if (!std::isfinite(value)) return "null";
-  char buf[32];
-  std::snprintf(buf, sizeof(buf), "%.10g", value);
-  return buf;
+  return FormatG(value, 10);
 }
 
 }  // namespace symx

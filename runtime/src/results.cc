@@ -73,7 +73,7 @@ std::string ViewShareText(const JobResult& job, const EpisodeResult& e) {
   std::string out;
   for (std::size_t k = 0; k < e.wins.size(); ++k) {
     const double share = e.steps > 0 ? static_cast<double>(e.wins[k]) / e.steps : 0.0;
-    out += (k ? "|" : "") + job.candidate_labels[k] + ":" + Fmt("%.4g", share);
+    out += (k ? "|" : "") + job.candidate_labels[k] + ":" + FormatG(share, 4);
   }
   return out;
 }
@@ -92,16 +92,14 @@ std::string EpisodeHeader(const std::vector<std::string>& metric_names, const st
 
 // `digits`: 9 for episodes.csv, 17 for job files (exact: a resumed run reproduces every output)
 std::string EpisodeRow(const JobResult& job, const EpisodeResult& e, int digits) {
-  const std::string format = "%." + std::to_string(digits) + "g";
-  const char* f = format.c_str();
-  const std::string gap = std::isnan(e.mean_value_gap) ? "" : Fmt(f, e.mean_value_gap);
+  const std::string gap = std::isnan(e.mean_value_gap) ? "" : FormatG(e.mean_value_gap, digits);
   std::vector<std::string> fields = {job.model_set, job.model_file, job.policy, std::to_string(e.episode),
-                                     std::to_string(e.seed), Fmt(f, e.episode_return)};
-  for (double m : e.metrics) fields.push_back(Fmt(f, m));
+                                     std::to_string(e.seed), FormatG(e.episode_return, digits)};
+  for (double m : e.metrics) fields.push_back(FormatG(m, digits));
   fields.insert(fields.end(), {e.success ? "1" : "0", WinsText(job, e), gap, std::to_string(e.steps),
                                e.first_success_step < 0 ? "" : std::to_string(e.first_success_step),
                                ViewShareText(job, e)});
-  for (double s : e.start) fields.push_back(Fmt(f, s));
+  for (double s : e.start) fields.push_back(FormatG(s, digits));
   return CsvRow(fields);
 }
 

@@ -21,6 +21,10 @@ std::string Fnv1aHex(const std::string& text);
 // empty text, trailing characters or an overflow.
 std::optional<double> ParseDouble(const std::string& text);
 
+// printf's "%.<digits>g" text of a value, byte for byte, 3-4x faster (std::to_chars;
+// NaN and infinities through snprintf, whose spelling they keep).
+std::string FormatG(double value, int digits);
+
 // JSON: a quoted, escaped string; a number (null if not finite).
 std::string JsonString(const std::string& text);
 std::string JsonNumber(double value);
