@@ -35,9 +35,12 @@ void BM_TrainEnsemble(benchmark::State& state) {
   ens.Train(20);  // warm up
   const int64_t steps_per_update =
       static_cast<int64_t>(ens.hyperparams().n_envs) * ens.hyperparams().n_steps * models;
-  for (auto _ : state) ens.Train(1);
+  // several updates a call, as symx train makes one call for a whole run: Train's check that
+  // every parameter is finite, after its last update, then weighs as little as it does there
+  constexpr int kUpdatesPerCall = 10;
+  for (auto _ : state) ens.Train(kUpdatesPerCall);
   // items = environment steps, all models together
-  state.SetItemsProcessed(state.iterations() * steps_per_update);
+  state.SetItemsProcessed(state.iterations() * kUpdatesPerCall * steps_per_update);
   state.counters["models"] = models;
   state.counters["native"] = native ? 1 : 0;
 }
