@@ -200,7 +200,7 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
 }
 
 // Models the native engine does not compute ran on the TorchScript
-// interpreter, several times slower: say how many and why (the first one's),
+// interpreter (1.3-1.5x slower a control step): say how many and why (the first one's),
 // after the results, so that a failed run still ends in its one error line.
 void PrintInterpretedModels(const ModelMap& models) {
   std::size_t interpreted = 0;
