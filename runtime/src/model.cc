@@ -308,7 +308,7 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
       // an odd buffer (sparse, quantized, ...) or a probe call that throws: the TorchScript
       // methods already passed their checks, so the model stays on them
       state.native.reset();
-      why = std::string("the native engine failed on it: ") + OneLine(e.what());
+      why = std::string("the native engine failed on it: ") + TorchMessage(e.what());
     }
     if (!state.native) state.why_torchscript = why.empty() ? "not a network the native engine computes" : why;
     if (state.native && !state.q) {
