@@ -39,11 +39,18 @@ TEST(WidowXModel, MissingFileIsAnErrorNamingIt) {
   }
 }
 
+// An MJCF text written to the test's temp folder; returns its path.
+std::string WriteMjcf(const std::string& file, const std::string& xml) {
+  const std::string path = testing::TempDir() + "/" + file;
+  std::ofstream(path) << xml;
+  return path;
+}
+
 TEST(WidowXModel, ModelWithoutEeSiteIsRejected) {
-  const std::string path = testing::TempDir() + "/no_site.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body><joint name='joint_1'/><joint name='joint_2'/>"
-                         "<joint name='joint_3'/><joint name='joint_4'/><joint name='joint_5'/>"
-                         "<geom size='0.1'/></body></worldbody></mujoco>";
+  const std::string path = WriteMjcf("no_site.xml",
+      "<mujoco><worldbody><body><joint name='joint_1'/><joint name='joint_2'/>"
+      "<joint name='joint_3'/><joint name='joint_4'/><joint name='joint_5'/>"
+      "<geom size='0.1'/></body></worldbody></mujoco>");
   try {
     WidowXModel::Load(path);
     FAIL() << "expected MujocoError";
@@ -119,15 +126,15 @@ TEST(WidowXKinematics, ChainReplayIsMjKinematicsBitForBit) {
 
 TEST(WidowXKinematics, ChainReplayHandlesOffsetJointsSlidesAndSiteOffsets) {
   // joints away from their body's origin, a slide, a rotated body, a site off its body's frame
-  const std::string path = testing::TempDir() + "/chain.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
-                         "<body pos='0 0 0.1' quat='0.9 0.1 0.3 0.2'><joint name='joint_1' axis='0 0 1' pos='0.01 0 0'/>"
-                         "<geom size='0.02'/><body pos='0.05 0 0.1'><joint type='slide' axis='1 0 0'/>"
-                         "<joint name='joint_2' axis='0 1 0' pos='0 0.02 0.03'/><geom size='0.02'/>"
-                         "<body pos='0 0 0.1' euler='0.3 0.2 0.1'><joint name='joint_3' axis='1 1 0'/>"
-                         "<joint name='joint_4' axis='0 1 0'/><joint name='joint_5' axis='0 0 1' pos='0 0 0.01'/>"
-                         "<geom size='0.02'/><site name='ee' pos='0.01 0.02 0.05' quat='0.7 0.7 0 0'/>"
-                         "</body></body></body></worldbody></mujoco>";
+  const std::string path = WriteMjcf("chain.xml",
+      "<mujoco><worldbody><body name='goal' mocap='true'/>"
+      "<body pos='0 0 0.1' quat='0.9 0.1 0.3 0.2'><joint name='joint_1' axis='0 0 1' pos='0.01 0 0'/>"
+      "<geom size='0.02'/><body pos='0.05 0 0.1'><joint type='slide' axis='1 0 0'/>"
+      "<joint name='joint_2' axis='0 1 0' pos='0 0.02 0.03'/><geom size='0.02'/>"
+      "<body pos='0 0 0.1' euler='0.3 0.2 0.1'><joint name='joint_3' axis='1 1 0'/>"
+      "<joint name='joint_4' axis='0 1 0'/><joint name='joint_5' axis='0 0 1' pos='0 0 0.01'/>"
+      "<geom size='0.02'/><site name='ee' pos='0.01 0.02 0.05' quat='0.7 0.7 0 0'/>"
+      "</body></body></body></worldbody></mujoco>");
   auto model = WidowXModel::Load(path);
   EXPECT_EQ(model->ee_chain().size(), 3u);
   ExpectChainEqualsFullKinematics(model);
@@ -136,30 +143,30 @@ TEST(WidowXKinematics, ChainReplayHandlesOffsetJointsSlidesAndSiteOffsets) {
 TEST(WidowXKinematics, ChainReplayOnGenericGeometry) {
   // no zero in any position, axis or quaternion, so that every operation of the replay shows in the
   // bits; but joint_1 at -0 (not +0: no shortcut)
-  const std::string path = testing::TempDir() + "/generic.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
-                         "<body pos='0.013 -0.021 0.1' quat='0.9 0.1 0.3 0.2'>"
-                         "<joint name='joint_1' axis='0.3 -0.2 0.9' pos='-0 0 0'/><geom size='0.02'/>"
-                         "<body pos='0.05 0.017 0.1' quat='0.8 -0.3 0.2 0.4'><joint type='slide' axis='0.7 0.2 -0.1'/>"
-                         "<joint name='joint_2' axis='-0.1 0.9 0.3' pos='0.019 0.023 0.031'/><geom size='0.02'/>"
-                         "<body pos='0.021 -0.032 0.1' euler='0.3 0.2 0.1'>"
-                         "<joint name='joint_3' axis='1 1 0.2' pos='-0.012 0.014 0.016'/>"
-                         "<joint name='joint_4' axis='0.1 1 -0.3' pos='0.005 -0.006 0.007'/>"
-                         "<joint name='joint_5' axis='0.2 -0.3 1' pos='0.009 0.008 0.01'/><geom size='0.02'/>"
-                         "<site name='ee' pos='0.011 0.023 0.052' quat='0.7 0.7 0.1 0'/>"
-                         "</body></body></body></worldbody></mujoco>";
+  const std::string path = WriteMjcf("generic.xml",
+      "<mujoco><worldbody><body name='goal' mocap='true'/>"
+      "<body pos='0.013 -0.021 0.1' quat='0.9 0.1 0.3 0.2'>"
+      "<joint name='joint_1' axis='0.3 -0.2 0.9' pos='-0 0 0'/><geom size='0.02'/>"
+      "<body pos='0.05 0.017 0.1' quat='0.8 -0.3 0.2 0.4'><joint type='slide' axis='0.7 0.2 -0.1'/>"
+      "<joint name='joint_2' axis='-0.1 0.9 0.3' pos='0.019 0.023 0.031'/><geom size='0.02'/>"
+      "<body pos='0.021 -0.032 0.1' euler='0.3 0.2 0.1'>"
+      "<joint name='joint_3' axis='1 1 0.2' pos='-0.012 0.014 0.016'/>"
+      "<joint name='joint_4' axis='0.1 1 -0.3' pos='0.005 -0.006 0.007'/>"
+      "<joint name='joint_5' axis='0.2 -0.3 1' pos='0.009 0.008 0.01'/><geom size='0.02'/>"
+      "<site name='ee' pos='0.011 0.023 0.052' quat='0.7 0.7 0.1 0'/>"
+      "</body></body></body></worldbody></mujoco>");
   ExpectChainEqualsFullKinematics(WidowXModel::Load(path));
 }
 
 TEST(WidowXKinematics, ChainReplayOfASiteAtItsBodysCentreOfMass) {
   // the site sits on its body's inertial frame (MuJoCo's sameframe 2: site_xpos is the body's xipos)
-  const std::string path = testing::TempDir() + "/com_site.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
-                         "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><geom size='0.02'/>"
-                         "<body pos='0.05 0 0.1'><joint name='joint_2' axis='0 1 0'/><geom size='0.02'/>"
-                         "<body pos='0 0 0.1'><joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
-                         "<joint name='joint_5' axis='0 0 1'/><geom pos='0.05 0 0' size='0.02'/>"
-                         "<site name='ee' pos='0.05 0 0'/></body></body></body></worldbody></mujoco>";
+  const std::string path = WriteMjcf("com_site.xml",
+      "<mujoco><worldbody><body name='goal' mocap='true'/>"
+      "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><geom size='0.02'/>"
+      "<body pos='0.05 0 0.1'><joint name='joint_2' axis='0 1 0'/><geom size='0.02'/>"
+      "<body pos='0 0 0.1'><joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
+      "<joint name='joint_5' axis='0 0 1'/><geom pos='0.05 0 0' size='0.02'/>"
+      "<site name='ee' pos='0.05 0 0'/></body></body></body></worldbody></mujoco>");
   auto model = WidowXModel::Load(path);
   ASSERT_EQ(model->model()->site_sameframe[model->ee_site()], 2);
   ExpectChainEqualsFullKinematics(model);
@@ -168,23 +175,23 @@ TEST(WidowXKinematics, ChainReplayOfASiteAtItsBodysCentreOfMass) {
 TEST(WidowXKinematics, ChainReplayOfASiteAtTheOriginOfAJointsBody) {
   // the site is its body's frame (sameframe 1) and that body has the joints: a NaN joint must
   // show in the site's position, as in mj_kinematics, though the frame's origin does not move
-  const std::string path = testing::TempDir() + "/origin_site.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/>"
-                         "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><joint name='joint_2' axis='0 1 0'/>"
-                         "<joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
-                         "<joint name='joint_5' axis='0 0 1'/><geom size='0.02'/><site name='ee'/>"
-                         "</body></worldbody></mujoco>";
+  const std::string path = WriteMjcf("origin_site.xml",
+      "<mujoco><worldbody><body name='goal' mocap='true'/>"
+      "<body pos='0 0 0.1'><joint name='joint_1' axis='0 0 1'/><joint name='joint_2' axis='0 1 0'/>"
+      "<joint name='joint_3' axis='1 0 0'/><joint name='joint_4' axis='0 1 0'/>"
+      "<joint name='joint_5' axis='0 0 1'/><geom size='0.02'/><site name='ee'/>"
+      "</body></worldbody></mujoco>");
   auto model = WidowXModel::Load(path);
   ASSERT_EQ(model->model()->site_sameframe[model->ee_site()], 1);
   ExpectChainEqualsFullKinematics(model);
 }
 
 TEST(WidowXKinematics, ABallJointOnTheChainFallsBackToMjKinematics) {
-  const std::string path = testing::TempDir() + "/ball.xml";
-  std::ofstream(path) << "<mujoco><worldbody><body name='goal' mocap='true'/><body><joint type='ball'/><geom size='0.1'/>"
-                         "<body pos='0 0 0.1'><joint name='joint_1'/><joint name='joint_2'/><joint name='joint_3'/><joint name='joint_4'/>"
-                         "<joint name='joint_5'/><geom size='0.1'/><site name='ee' pos='0 0 0.2'/></body></body>"
-                         "</worldbody></mujoco>";
+  const std::string path = WriteMjcf("ball.xml",
+      "<mujoco><worldbody><body name='goal' mocap='true'/><body><joint type='ball'/><geom size='0.1'/>"
+      "<body pos='0 0 0.1'><joint name='joint_1'/><joint name='joint_2'/><joint name='joint_3'/><joint name='joint_4'/>"
+      "<joint name='joint_5'/><geom size='0.1'/><site name='ee' pos='0 0 0.2'/></body></body>"
+      "</worldbody></mujoco>");
   auto model = WidowXModel::Load(path);
   EXPECT_TRUE(model->ee_chain().empty());
   ExpectChainEqualsFullKinematics(model);
