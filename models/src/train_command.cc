@@ -180,9 +180,8 @@ void TrainChunk(TrainRun& run, const Chunk& chunk, const std::string& folder,
   {
     std::lock_guard<std::mutex> lock(run.mutex);
     if (run.engine.empty()) {
-      run.engine = ens.engine();
-      if (!ens.engine_reason().empty()) run.engine += " engine: " + ens.engine_reason();
-      else run.engine += " engine";
+      const std::string& why = ens.engine_reason();
+      run.engine = std::string(ens.engine()) + " engine" + (why.empty() ? "" : ": " + why);
     }
   }
   const int64_t m = ens.num_models();
