@@ -16,14 +16,16 @@ add_library(symx_envs STATIC
   src/point_mass.cc
   src/pendulum.cc
   src/reacher.cc
+  src/mujoco_rk4.cc
   src/task_registry.cc
   src/episode_runner.cc
   src/mujoco_handlers.cc
   ${CMAKE_CURRENT_BINARY_DIR}/widowx_mjcf.cc
   ${CMAKE_CURRENT_BINARY_DIR}/pendulum_mjcf.cc
   ${CMAKE_CURRENT_BINARY_DIR}/reacher_mjcf.cc)
-# the EE chain replays MuJoCo's arithmetic operation for operation (src/mujoco_spatial.h): no FMA
-set_source_files_properties(src/widowx_reach.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+# the EE chain and the reacher's RK4 step replay MuJoCo's arithmetic operation
+# for operation (src/mujoco_spatial.h, src/mujoco_rk4.cc): no FMA
+set_source_files_properties(src/widowx_reach.cc src/mujoco_rk4.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # PUBLIC: widowx_reach.h hands out mjModel pointers, and the tests call MuJoCo
 # through CallMujoco on corrupted copies of the model.

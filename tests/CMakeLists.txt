@@ -129,6 +129,8 @@ symx_add_test(reacher_test SOURCES reacher_test.cc LIBS symx_envs)
 target_compile_definitions(reacher_test PRIVATE ${SYMX_TEST_DEFINITIONS} SYMX_BINARY="$<TARGET_FILE:symx>")
 target_include_directories(reacher_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(reacher_test symx symx_test_plugins symx_plugin_planar_rotation)
+# the reacher's inline RK4 step against MuJoCo's mj_step, bit for bit
+symx_add_test(mujoco_rk4_test SOURCES mujoco_rk4_test.cc LIBS symx_envs)
 # plugins/planar_rotation through the real loader
 symx_add_test(planar_rotation_test SOURCES planar_rotation_test.cc LIBS ${SYMX_RUNTIME_TEST_LIBS} symx_envs)
 target_compile_definitions(planar_rotation_test PRIVATE ${SYMX_TEST_DEFINITIONS})

@@ -47,11 +47,9 @@ void MakeData(void* p) {
   auto* c = static_cast<DataCall*>(p);
   c->data = mj_makeData(c->model);
 }
-void StepFrames(void* p) {
+void StepOnce(void* p) {
   auto* c = static_cast<DataCall*>(p);
-  // Gymnasium's do_simulation: frame_skip mj_steps. Its mj_rnePostConstraint
-  // afterwards fills only cacc/cfrc_*, which nothing here reads.
-  for (int k = 0; k < kReacherFrameSkip; ++k) mj_step(c->model, c->data);
+  mj_step(c->model, c->data);
 }
 void Forward(void* p) {
   auto* c = static_cast<DataCall*>(p);
@@ -106,9 +104,12 @@ const mjModel* ReacherModel() {
 }
 
 ReacherBatch::ReacherBatch(int num_envs, ReacherOptions options)
-    : num_envs_(num_envs), obs_dim_(options.version == ReacherVersion::kV4 ? 11 : 10), options_(options) {
+    : num_envs_(num_envs),
+      obs_dim_(options.version == ReacherVersion::kV4 ? 11 : 10),
+      options_(options),
+      model_(ReacherModel()),
+      replay_(model_) {
   if (num_envs <= 0) throw std::invalid_argument("ReacherBatch: num_envs must be >= 1");
-  model_ = ReacherModel();
   DataCall call{model_, nullptr};
   CallMujoco("mj_makeData", MakeData, &call);
   if (call.data == nullptr) throw MujocoError("mj_makeData: MuJoCo could not make the reacher's data");
@@ -148,11 +149,12 @@ void ReacherBatch::ResetFrom(int env, SplitMix64& stream) {
   SetState(env, s);
 }
 
-// One mjData serves every slot (it stays in cache; one per slot, with
-// MuJoCo's 10 MB stack each, was 20% slower at 16 slots). Between steps a
-// slot keeps what a step of its own mjData would read back: qpos, qvel, the
+// A slot keeps what a step of its own mjData would read back: qpos, qvel, the
 // solver's warm start and the time (the rest mj_step recomputes), and the
-// bodies' xpos, which Gymnasium reads as mj_step left them.
+// bodies' xpos, which Gymnasium reads as mj_step left them. Rk4Replay steps
+// the slot directly; where it hands a step back, one mjData serves every slot
+// (it stays in cache; one per slot, with MuJoCo's 10 MB stack each, was 20%
+// slower at 16 slots).
 void ReacherBatch::Load(int env) {
   const Slot& s = slots_[env];
   for (int i = 0; i < 4; ++i) {
@@ -234,7 +236,6 @@ void ReacherBatch::Check(int env, const float* action) const {
 
 float ReacherBatch::StepChecked(int env, const float* action) {
   mjData* d = data_;
-  Load(env);
   // v4: the distance before the step
   const double before = Distance(env);
   double ctrl_cost = 0.0;
@@ -245,9 +246,23 @@ float ReacherBatch::StepChecked(int env, const float* action) {
     d->ctrl[j] = a;
     ctrl_cost += a * a;
   }
-  DataCall call{model_, d};
-  CallMujoco("mj_step (reacher)", StepFrames, &call);
-  Save(env);
+  // Gymnasium's do_simulation: frame_skip mj_steps (its mj_rnePostConstraint
+  // afterwards fills only cacc/cfrc_*, which nothing here reads).
+  Slot& slot = slots_[env];
+  for (int k = 0; k < kReacherFrameSkip; ++k) {
+    if (replay_.Step(slot.qpos, slot.qvel, &slot.time, slot.warmstart, d->ctrl)) {
+      for (int c = 0; c < 3; ++c) {
+        slot.fingertip[c] = replay_.xpos()[3 * g_ids.fingertip + c];
+        slot.target[c] = replay_.xpos()[3 * g_ids.target + c];
+      }
+      continue;
+    }
+    Load(env);
+    DataCall call{model_, d};
+    CallMujoco("mj_step (reacher)", StepOnce, &call);
+    Save(env);
+    ++mj_step_calls_;
+  }
   const double after = Distance(env);
   const double dist = options_.version == ReacherVersion::kV4 ? before : after;
   last_reward_dist_[env] = -dist;

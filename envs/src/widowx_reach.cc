@@ -40,7 +40,7 @@ constexpr const char* kJointNames[kNumJoints] = {"joint_1", "joint_2", "joint_3"
 
 // The EE site's body and its ancestors, parents first (body ids grow from
 // parent to child in MuJoCo), or empty if a joint or body on the way is one
-// the chain replay below does not handle.
+// the chain replay (mujoco22::PoseBody) does not handle.
 std::vector<int> EeChain(const mjModel* m, int site) {
   std::vector<int> chain;
   for (int b = m->site_bodyid[site]; b > 0; b = m->body_parentid[b]) {
@@ -51,55 +51,6 @@ std::vector<int> EeChain(const mjModel* m, int site) {
     chain.insert(chain.begin(), b);
   }
   return chain;
-}
-
-// All three +0 (not -0): a point MuJoCo's rotations map to +0.
-bool IsPlusZero(const double v[3]) {
-  return v[0] == 0 && v[1] == 0 && v[2] == 0 && !std::signbit(v[0]) && !std::signbit(v[1]) && !std::signbit(v[2]);
-}
-
-// mj_kinematics' pose of body i from its parent's (MuJoCo 2.2.2,
-// engine_core_smooth.c), for hinge and slide joints: the same operations in
-// the same order (mujoco_spatial.h), so the same bits. Writes xpos, xquat,
-// xmat of body i.
-void PoseBody(const mjModel* m, mjData* d, int i) {
-  namespace mj = mujoco22;
-  const int parent = m->body_parentid[i];
-  double pos[3], quat[4], vec[3], vec1[3], xaxis[3], xanchor[3], qloc[4];
-  mj::RotVecMat(vec, m->body_pos + 3 * i, d->xmat + 9 * parent);
-  const double* ppos = d->xpos + 3 * parent;
-  pos[0] = ppos[0] + vec[0];
-  pos[1] = ppos[1] + vec[1];
-  pos[2] = ppos[2] + vec[2];
-  mj::MulQuat(quat, d->xquat + 4 * parent, m->body_quat + 4 * i);
-  for (int j = m->body_jntadr[i]; j < m->body_jntadr[i] + m->body_jntnum[i]; ++j) {
-    const double angle = d->qpos[m->jnt_qposadr[j]] - m->qpos0[m->jnt_qposadr[j]];
-    if (m->jnt_type[j] == mjJNT_HINGE && IsPlusZero(m->jnt_pos + 3 * j) && std::isfinite(angle)) {
-      // A hinge through the body's origin (every WidowX joint): MuJoCo's anchor
-      // correction rotates +0 to +0 and adds (pos - pos) - 0, which for finite
-      // numbers is pos + 0 exactly (turning a -0 into +0, as it does).
-      mj::AxisAngle2Quat(qloc, m->jnt_axis + 3 * j, angle);
-      mj::MulQuat(quat, quat, qloc);
-      for (int k = 0; k < 3; ++k) pos[k] += 0.0;
-      continue;
-    }
-    mj::RotVecQuat(xaxis, m->jnt_axis + 3 * j, quat);
-    mj::RotVecQuat(xanchor, m->jnt_pos + 3 * j, quat);
-    for (int k = 0; k < 3; ++k) xanchor[k] += pos[k];
-    if (m->jnt_type[j] == mjJNT_SLIDE) {
-      for (int k = 0; k < 3; ++k) pos[k] += xaxis[k] * angle;
-    } else {  // hinge
-      mj::AxisAngle2Quat(qloc, m->jnt_axis + 3 * j, angle);
-      mj::MulQuat(quat, quat, qloc);
-      for (int k = 0; k < 3; ++k) vec[k] = xanchor[k] - pos[k];  // correct for an off-centre rotation
-      mj::RotVecQuat(vec1, m->jnt_pos + 3 * j, quat);
-      for (int k = 0; k < 3; ++k) pos[k] += (vec[k] - vec1[k]);
-    }
-  }
-  mj::Normalize4(quat);
-  for (int k = 0; k < 4; ++k) d->xquat[4 * i + k] = quat[k];
-  mj::Copy3(d->xpos + 3 * i, pos);
-  mj::Quat2Mat(d->xmat + 9 * i, quat);
 }
 
 mjModel* CompileMjcf(const std::string& path) {
@@ -179,7 +130,7 @@ std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
   if (chain.empty()) return EndEffectorFullKinematics(q);
   const mjModel* m = model_->model();
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
-  for (const int body : chain) PoseBody(m, data_, body);  // the world body was posed by the constructor
+  for (const int body : chain) mujoco22::PoseBody(m, data_->qpos, body, data_->xpos, data_->xquat, data_->xmat);  // the world body was posed by the constructor
   const int site = model_->ee_site();
   const int body = m->site_bodyid[site];
   double out[3];

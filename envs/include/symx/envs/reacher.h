@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "symx/envs/mujoco_rk4.h"
 #include "symx/envs/task.h"
 
 struct mjModel_;
@@ -75,6 +76,9 @@ class ReacherBatch : public TaskBatch {
   // The slot's last reward in double (Step hands out floats) and its parts.
   double last_reward(int env) const { return last_reward_[env]; }
   double last_reward_dist(int env) const { return last_reward_dist_[env]; }
+  // Physics steps run by mj_step itself rather than its inline replay
+  // (Rk4Replay: a joint limit within reach, a bad number).
+  long mj_step_calls() const { return mj_step_calls_; }
 
  private:
   void ResetFrom(int env, SplitMix64& stream);
@@ -94,7 +98,9 @@ class ReacherBatch : public TaskBatch {
   int num_envs_, obs_dim_;
   ReacherOptions options_;
   const mjModel_* model_ = nullptr;  // ReacherModel()
-  mjData_* data_ = nullptr;          // one, loaded with a slot's state for each step
+  mjData_* data_ = nullptr;          // one, loaded with a slot's state where mj_step runs
+  Rk4Replay replay_;                 // mj_step's arithmetic inline, for every other step
+  long mj_step_calls_ = 0;
   std::vector<Slot> slots_;
   std::vector<double> last_reward_, last_reward_dist_, distance_, min_distance_;
   std::vector<int> steps_;
