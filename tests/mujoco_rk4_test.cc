@@ -85,8 +85,8 @@ struct Tally {
 // Runs `trials` random states for `steps` mj_steps each through both, and
 // compares every step the replay takes with the real one.
 void CompareWithMjStep(const mjModel* m, uint64_t seed, int trials, int steps, double qscale, double vscale,
-                       Tally& tally) {
-  Rk4Replay replay(m);
+                       Tally& tally, bool avx2 = true) {
+  Rk4Replay replay(m, avx2);
   mjData* d = mj_makeData(m);
   SplitMix64 rng(seed);
   const int nv = m->nv, nu = m->nu, nbody = m->nbody;
@@ -131,26 +131,68 @@ void CompareWithMjStep(const mjModel* m, uint64_t seed, int trials, int steps, d
   mj_deleteData(d);
 }
 
-TEST(Rk4Replay, ReacherStepsAreMjStepsBitForBit) {
+// Both instruction sets: AVX2 where this CPU has it, and the baseline (SSE2).
+class Rk4ReplayOn : public testing::TestWithParam<bool> {};
+INSTANTIATE_TEST_SUITE_P(InstructionSets, Rk4ReplayOn, testing::Values(true, false),
+                         [](const testing::TestParamInfo<bool>& p) { return p.param ? "Avx2" : "Baseline"; });
+
+TEST_P(Rk4ReplayOn, ReacherStepsAreMjStepsBitForBit) {
   const mjModel* m = ReacherModel();
   ASSERT_EQ(Rk4Replay::Unsupported(m), "");
+  if (GetParam() && !Rk4Replay(m).uses_avx2()) GTEST_SKIP() << "this CPU has no AVX2";
   // joint1's limit (+-3) is in reach of some states: those steps go to mj_step
   Tally tally;
-  CompareWithMjStep(m, 7, 3000, 4, 3.2, 20.0, tally);
+  CompareWithMjStep(m, 7, 3000, 4, 3.2, 20.0, tally, GetParam());
   EXPECT_GT(tally.replayed, 9000);
   EXPECT_GT(tally.handed_back, 100) << "states at joint1's limit";
 }
 
-TEST(Rk4Replay, GenericTreeStepsAreMjStepsBitForBit) {
+TEST_P(Rk4ReplayOn, GenericTreeStepsAreMjStepsBitForBit) {
   mjModel* m = LoadBuiltinMjcf("generic_tree.xml", kGenericTree);
   ASSERT_NE(m, nullptr);
   ASSERT_EQ(Rk4Replay::Unsupported(m), "");
   ASSERT_EQ(m->nv, 6);  // h0, h1, s1, h2 and the free-standing body's two slides
   Tally tally;
-  CompareWithMjStep(m, 11, 3000, 3, 2.0, 6.0, tally);
+  CompareWithMjStep(m, 11, 3000, 3, 2.0, 6.0, tally, GetParam());
   EXPECT_EQ(tally.handed_back, 0);
   EXPECT_EQ(tally.replayed, 9000);
   mj_deleteModel(m);
+}
+
+// Four lanes at once, one of them at joint1's limit: the other three are
+// stepped as Step steps each alone, the fourth is left for mj_step.
+TEST_P(Rk4ReplayOn, LanesAreIndependent) {
+  const mjModel* m = ReacherModel();
+  Rk4Replay lanes(m, GetParam()), alone(m, GetParam());
+  double q[4][4] = {{0.1, 0.2, 0.05, -0.1}, {-2.0, 1.5, 0.1, 0.1}, {0.3, 3.05, 0.0, 0.2}, {2.5, -0.4, -0.1, 0.0}};
+  double v[4][4] = {{1, -2, 0, 0}, {0.5, 3, 0, 0}, {0, 0, 0, 0}, {-4, 0.25, 0, 0}};
+  double w[4][4] = {}, t[4] = {0, 0.5, 1, 1.5};
+  const double ctrl[4][2] = {{0.3, -0.2}, {-1, 1}, {0.5, 0.5}, {0.0, -0.0}};
+  double q1[4][4], v1[4][4], w1[4][4], t1[4];
+  std::memcpy(q1, q, sizeof q);
+  std::memcpy(v1, v, sizeof v);
+  std::memcpy(w1, w, sizeof w);
+  std::memcpy(t1, t, sizeof t);
+  Rk4Replay::State states[4];
+  for (int l = 0; l < 4; ++l) states[l] = {q[l], v[l], &t[l], w[l], ctrl[l]};
+  EXPECT_EQ(lanes.StepLanes(states, 4), 0b1011u) << "lane 2 is beyond joint1's limit";
+  for (int l = 0; l < 4; ++l) {
+    SCOPED_TRACE("lane " + std::to_string(l));
+    const bool stepped = alone.Step(q1[l], v1[l], &t1[l], w1[l], ctrl[l]);
+    EXPECT_EQ(stepped, l != 2);
+    for (int i = 0; i < 4; ++i) {
+      EXPECT_EQ(Bits(q[l][i]), Bits(q1[l][i]));
+      EXPECT_EQ(Bits(v[l][i]), Bits(v1[l][i]));
+      EXPECT_EQ(Bits(w[l][i]), Bits(w1[l][i]));
+    }
+    EXPECT_EQ(t[l], t1[l]);
+    if (stepped) {
+      for (int k = 0; k < 3 * m->nbody; ++k) EXPECT_EQ(Bits(lanes.xpos(l)[k]), Bits(alone.xpos()[k]));
+    }
+  }
+  EXPECT_EQ(lanes.StepLanes(states, 2), 0b11u) << "fewer lanes than four";
+  EXPECT_THROW(lanes.StepLanes(states, 5), std::invalid_argument);
+  EXPECT_THROW(lanes.StepLanes(states, 0), std::invalid_argument);
 }
 
 TEST(Rk4Replay, DisableFlagsAreFollowed) {

@@ -11,6 +11,7 @@
 #include <array>
 #include <cmath>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include "run_shell.h"
@@ -200,6 +201,41 @@ TEST(Reacher, StepsEqualADirectMjStepOfTheModel) {
     }
   }
   EXPECT_GT(at_limit, 100) << "the limit was reached";
+}
+
+// A batch of 7 (in the physics replay's lanes, a group of four and one of
+// three), a third of its slots driven into joint1's limit (those steps go to
+// mj_step on the shared mjData): each slot steps as its own mjData would.
+TEST(Reacher, ABatchStepsEachSlotAsItsOwnMjData) {
+  constexpr int n = 7;
+  ReacherBatch env(n, {});
+  std::vector<std::unique_ptr<GymReacher>> gyms;
+  for (int i = 0; i < n; ++i) {
+    env.Reset(i, 9, i);
+    if (i % 3 == 1) {
+      const State near = {0.3, 2.9, 0.1, 0.05, 0.0, 5.0};
+      env.SetState(i, near.data());
+    }
+    gyms.push_back(std::make_unique<GymReacher>());
+    gyms[i]->Set(StateOf(env, i));
+  }
+  SplitMix64 rng(5);
+  for (int t = 0; t < kReacherSteps; ++t) {
+    float actions[2 * n], rewards[n];
+    for (int i = 0; i < n; ++i) {
+      actions[2 * i] = static_cast<float>(rng.Uniform(-1, 1));
+      actions[2 * i + 1] = static_cast<float>(i % 3 == 1 ? rng.Uniform(0.2, 1) : rng.Uniform(-1, 1));
+    }
+    env.Step(actions, rewards);
+    for (int i = 0; i < n; ++i) {
+      const double r = gyms[i]->Step(actions + 2 * i);
+      ASSERT_EQ(ObsOf(env, i), gyms[i]->Obs()) << "slot " << i << " step " << t;
+      ASSERT_EQ(env.last_reward(i), r) << "slot " << i << " step " << t;
+      ASSERT_EQ(rewards[i], static_cast<float>(r));
+    }
+  }
+  EXPECT_GT(env.mj_step_calls(), 20) << "the limit was reached";
+  EXPECT_LT(env.mj_step_calls(), n * kReacherSteps * kReacherFrameSkip / 2) << "the replay took the rest";
 }
 
 TEST(Reacher, ZeroTorqueFromRestStaysAtRest) {

@@ -234,54 +234,73 @@ void ReacherBatch::Check(int env, const float* action) const {
   }
 }
 
-float ReacherBatch::StepChecked(int env, const float* action) {
-  mjData* d = data_;
-  // v4: the distance before the step
-  const double before = Distance(env);
-  double ctrl_cost = 0.0;
-  for (int j = 0; j < kAct; ++j) {
-    // clipped to the bounds (the interface's contract; MuJoCo's ctrlrange
-    // clamps the torque the same way, and inside the bounds the cost is Gymnasium's)
-    const double a = std::clamp(static_cast<double>(action[j]), -1.0, 1.0);
-    d->ctrl[j] = a;
-    ctrl_cost += a * a;
+void ReacherBatch::StepGroup(int first, int n, const float* actions, float* rewards) {
+  constexpr int kLanes = Rk4Replay::kLanes;
+  double ctrl[kLanes][kAct], before[kLanes], ctrl_cost[kLanes];
+  Rk4Replay::State states[kLanes];
+  for (int l = 0; l < n; ++l) {
+    const int env = first + l;
+    before[l] = Distance(env);  // v4: the distance before the step
+    ctrl_cost[l] = 0.0;
+    for (int j = 0; j < kAct; ++j) {
+      // clipped to the bounds (the interface's contract; MuJoCo's ctrlrange
+      // clamps the torque the same way, and inside the bounds the cost is Gymnasium's)
+      const double a = std::clamp(static_cast<double>(actions[l * kAct + j]), -1.0, 1.0);
+      ctrl[l][j] = a;
+      ctrl_cost[l] += a * a;
+    }
+    Slot& s = slots_[env];
+    states[l] = {s.qpos, s.qvel, &s.time, s.warmstart, ctrl[l]};
   }
   // Gymnasium's do_simulation: frame_skip mj_steps (its mj_rnePostConstraint
-  // afterwards fills only cacc/cfrc_*, which nothing here reads).
-  Slot& slot = slots_[env];
+  // afterwards fills only cacc/cfrc_*, which nothing here reads), the group's
+  // slots side by side in the replay's lanes
   for (int k = 0; k < kReacherFrameSkip; ++k) {
-    if (replay_.Step(slot.qpos, slot.qvel, &slot.time, slot.warmstart, d->ctrl)) {
-      for (int c = 0; c < 3; ++c) {
-        slot.fingertip[c] = replay_.xpos()[3 * g_ids.fingertip + c];
-        slot.target[c] = replay_.xpos()[3 * g_ids.target + c];
+    const unsigned stepped = replay_.StepLanes(states, n);
+    for (int l = 0; l < n; ++l) {
+      const int env = first + l;
+      Slot& slot = slots_[env];
+      if (stepped & (1u << l)) {
+        for (int c = 0; c < 3; ++c) {
+          slot.fingertip[c] = replay_.xpos(l)[3 * g_ids.fingertip + c];
+          slot.target[c] = replay_.xpos(l)[3 * g_ids.target + c];
+        }
+        continue;
       }
-      continue;
+      Load(env);
+      for (int j = 0; j < kAct; ++j) data_->ctrl[j] = ctrl[l][j];
+      DataCall call{model_, data_};
+      CallMujoco("mj_step (reacher)", StepOnce, &call);
+      Save(env);
+      ++mj_step_calls_;
     }
-    Load(env);
-    DataCall call{model_, d};
-    CallMujoco("mj_step (reacher)", StepOnce, &call);
-    Save(env);
-    ++mj_step_calls_;
   }
-  const double after = Distance(env);
-  const double dist = options_.version == ReacherVersion::kV4 ? before : after;
-  last_reward_dist_[env] = -dist;
-  last_reward_[env] = -dist - ctrl_cost;
-  distance_[env] = after;
-  min_distance_[env] = std::min(min_distance_[env], after);
-  ++steps_[env];
-  Observe(env);
-  return static_cast<float>(last_reward_[env]);
+  for (int l = 0; l < n; ++l) {
+    const int env = first + l;
+    const double after = Distance(env);
+    const double dist = options_.version == ReacherVersion::kV4 ? before[l] : after;
+    last_reward_dist_[env] = -dist;
+    last_reward_[env] = -dist - ctrl_cost[l];
+    distance_[env] = after;
+    min_distance_[env] = std::min(min_distance_[env], after);
+    ++steps_[env];
+    Observe(env);
+    rewards[l] = static_cast<float>(last_reward_[env]);
+  }
 }
 
 float ReacherBatch::StepOne(int env, const float* action) {
   Check(env, action);
-  return StepChecked(env, action);
+  float reward;
+  StepGroup(env, 1, action, &reward);
+  return reward;
 }
 
 void ReacherBatch::Step(const float* actions, float* rewards) {
   for (int i = 0; i < num_envs_; ++i) Check(i, actions + i * kAct);
-  for (int i = 0; i < num_envs_; ++i) rewards[i] = StepChecked(i, actions + i * kAct);
+  for (int first = 0; first < num_envs_; first += Rk4Replay::kLanes) {
+    StepGroup(first, std::min(Rk4Replay::kLanes, num_envs_ - first), actions + first * kAct, rewards + first);
+  }
 }
 
 void ReacherBatch::Metrics(int env, double* out) const {

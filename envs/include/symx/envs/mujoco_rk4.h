@@ -23,13 +23,27 @@ namespace symx {
 class Rk4Replay {
  public:
   static constexpr int kMaxBodies = 16, kMaxJoints = 16, kMaxActuators = 8;
+  static constexpr int kLanes = 4;  // states stepped together (SIMD lanes)
 
   // Empty if Step can replay mj_step on m; otherwise the first thing it
   // cannot (a joint type, a constraint kind, a stage that is switched on).
   static std::string Unsupported(const mjModel_* m);
 
   // m must stay alive; throws std::invalid_argument with Unsupported's reason.
-  explicit Rk4Replay(const mjModel_* m);
+  // The lanes run on AVX2 where the CPU has it, unless allow_avx2 is false
+  // (the tests run both; the bits are the same).
+  explicit Rk4Replay(const mjModel_* m, bool allow_avx2 = true);
+
+  bool uses_avx2() const { return avx2_; }
+
+  // What a step reads and writes of one state: nv numbers each, nu controls.
+  struct State {
+    double* qpos;
+    double* qvel;
+    double* time;
+    double* qacc_warmstart;
+    const double* ctrl;
+  };
 
   // One mj_step from (qpos, qvel, time, ctrl), with qfrc_applied and
   // xfrc_applied zero (what mjData starts with). True: qpos, qvel, time and
@@ -40,27 +54,20 @@ class Rk4Replay {
   // passive callback installed): run mj_step on this state instead.
   bool Step(double* qpos, double* qvel, double* time, double* qacc_warmstart, const double* ctrl);
 
-  // Every body's position (3 numbers a body, world first) after the last
-  // Step that returned true.
-  const double* xpos() const { return xpos_; }
+  // Step on 1 to kLanes states at once, one per SIMD lane (the same
+  // operations per lane, so each lane's bits are Step's). Bit i of the result
+  // is set where states[i] was stepped (and xpos(i) is its bodies'); a state
+  // whose bit is clear was left as it was, for mj_step.
+  unsigned StepLanes(const State* states, int n);
+
+  // Every body's position (3 numbers a body, world first) for lane `lane` of
+  // the last step, valid where that step stepped it.
+  const double* xpos(int lane = 0) const { return xpos_[lane]; }
 
  private:
-  // One forward pass (mj_forward's arithmetic for this kind of model): qacc
-  // from (qpos, qvel, ctrl); false where a joint limit would be instantiated
-  // or the inertia's factor would warn.
-  bool Forward(const double* qpos, const double* qvel, const double* ctrl, double* qacc);
-  bool LimitActive(const double* qpos) const;
-
   const mjModel_* m_;
-  int nbody_, njnt_, nv_, nu_;
-  // a forward pass's intermediate arrays, as mjData names them
-  double xpos_[3 * kMaxBodies], xquat_[4 * kMaxBodies], xmat_[9 * kMaxBodies];
-  double xipos_[3 * kMaxBodies], ximat_[9 * kMaxBodies];
-  double xanchor_[3 * kMaxJoints], xaxis_[3 * kMaxJoints];
-  double subtree_com_[3 * kMaxBodies], cinert_[10 * kMaxBodies], crb_[10 * kMaxBodies];
-  double cdof_[6 * kMaxJoints], cvel_[6 * kMaxBodies], cdof_dot_[6 * kMaxJoints];
-  double qM_[kMaxJoints * (kMaxJoints + 1) / 2], qLD_[kMaxJoints * (kMaxJoints + 1) / 2];
-  double qLDiagInv_[kMaxJoints];
+  bool avx2_;
+  double xpos_[kLanes][3 * kMaxBodies] = {};
 };
 
 }  // namespace symx

@@ -83,7 +83,8 @@ class ReacherBatch : public TaskBatch {
  private:
   void ResetFrom(int env, SplitMix64& stream);
   void Check(int env, const float* action) const;
-  float StepChecked(int env, const float* action);
+  // Steps envs first .. first + n - 1 (n <= Rk4Replay::kLanes), checked, together.
+  void StepGroup(int first, int n, const float* actions, float* rewards);
   double Distance(int env) const;  // |xpos(fingertip) - xpos(target)| as the last step left them
   void Observe(int env);
   void Load(int env);  // the slot's state into the shared mjData
