@@ -5,6 +5,8 @@
 // every 100 mj_steps), and the raw loop on the task's model (contacts off).
 // Prints the ratios at the end. Goal (issue 13): >= 500k physics
 // steps/s/core. Rates are per CPU second (Google Benchmark's default).
+// BM_Rk4Replay: the physics replay alone (envs/src/mujoco_rk4.cc) on 1 or 4
+// states a call, on AVX2 or the baseline instruction set.
 // Run: build/bin/reacher_bench --benchmark_repetitions=3
 #include <benchmark/benchmark.h>
 #include <mujoco/mujoco.h>
@@ -15,6 +17,7 @@
 #include <vector>
 
 #include "symx/envs/mujoco_handlers.h"
+#include "symx/envs/mujoco_rk4.h"
 #include "symx/envs/reacher.h"
 #include "symx/envs/seeding.h"
 
@@ -80,6 +83,45 @@ void BM_RawMjStep(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
 }
 BENCHMARK(BM_RawMjStep)->ArgName("contact_off")->Arg(0)->Arg(1);
+
+// Rk4Replay::StepLanes on `lanes` reacher states from rest-like starts, each
+// restarted every 100 physics steps (joint1 stays off its limit).
+void BM_Rk4Replay(benchmark::State& state) {
+  const int lanes = static_cast<int>(state.range(0));
+  symx::Rk4Replay replay(symx::ReacherModel(), state.range(1) != 0);
+  if (state.range(1) != 0 && !replay.uses_avx2()) {
+    state.SkipWithError("this CPU has no AVX2");
+    return;
+  }
+  const std::vector<float> actions = Actions(lanes);
+  double q[4][4], v[4][4], w[4][4], t[4], ctrl[4][2];
+  symx::Rk4Replay::State states[4];
+  for (int l = 0; l < 4; ++l) states[l] = {q[l], v[l], &t[l], w[l], ctrl[l]};
+  size_t k = 0;
+  int steps = 100;
+  for (auto _ : state) {
+    if (steps == 100) {
+      for (int l = 0; l < 4; ++l) {
+        const double start[4] = {0.05 * l, -0.03 * l, 0.1, -0.1};
+        for (int i = 0; i < 4; ++i) {
+          q[l][i] = start[i];
+          v[l][i] = w[l][i] = 0;
+        }
+        t[l] = 0;
+      }
+      steps = 0;
+    }
+    for (int l = 0; l < lanes; ++l) {
+      ctrl[l][0] = actions[(k * lanes + l) * 2];
+      ctrl[l][1] = actions[(k * lanes + l) * 2 + 1];
+    }
+    benchmark::DoNotOptimize(replay.StepLanes(states, lanes));
+    ++steps;
+    k = (k + 1) % kActionTable;
+  }
+  state.SetItemsProcessed(state.iterations() * lanes);
+}
+BENCHMARK(BM_Rk4Replay)->ArgNames({"lanes", "avx2"})->Args({1, 0})->Args({4, 0})->Args({1, 1})->Args({4, 1});
 
 // The console report, and each run's items/s kept for the ratio.
 class RatioReporter : public benchmark::ConsoleReporter {

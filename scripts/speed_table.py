@@ -183,8 +183,8 @@ def measure(build):
     rb = bench(build, "reacher_bench", "--benchmark_filter=BM_ReacherBatchStep/16|BM_RawMjStep/contact_off:0")
     batched = need(rb, "BM_ReacherBatchStep/16")
     raw = need(rb, "BM_RawMjStep/contact_off:0")
-    rows.append(("reacher physics (RK4, two `mj_step` per control step), batched vs raw `mj_step` on "
-                 "Gymnasium's model", f"{k(batched)} vs {k(raw)} physics steps/s per core: {batched / raw:.2f}x",
+    rows.append(("reacher physics (RK4, two physics steps per control step; MuJoCo's `mj_step` arithmetic "
+                 "inline, four slots in SIMD lanes), batched vs raw `mj_step` on Gymnasium's model", f"{k(batched)} vs {k(raw)} physics steps/s per core: {batched / raw:.2f}x",
                  f">= 500k/s per core ({status(batched >= 5e5)})", "`build/bin/reacher_bench`"))
     return rows
 

@@ -255,8 +255,11 @@ void ReacherBatch::StepGroup(int first, int n, const float* actions, float* rewa
   // Gymnasium's do_simulation: frame_skip mj_steps (its mj_rnePostConstraint
   // afterwards fills only cacc/cfrc_*, which nothing here reads), the group's
   // slots side by side in the replay's lanes
+  // (Without AVX2 the four lanes cost about four mj_steps in SSE2 halves: a
+  // lone slot is faster through mj_step.)
+  const bool replay = n > 1 || replay_.uses_avx2();
   for (int k = 0; k < kReacherFrameSkip; ++k) {
-    const unsigned stepped = replay_.StepLanes(states, n);
+    const unsigned stepped = replay ? replay_.StepLanes(states, n) : 0u;
     for (int l = 0; l < n; ++l) {
       const int env = first + l;
       Slot& slot = slots_[env];

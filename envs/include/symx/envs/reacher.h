@@ -77,7 +77,8 @@ class ReacherBatch : public TaskBatch {
   double last_reward(int env) const { return last_reward_[env]; }
   double last_reward_dist(int env) const { return last_reward_dist_[env]; }
   // Physics steps run by mj_step itself rather than its inline replay
-  // (Rk4Replay: a joint limit within reach, a bad number).
+  // (Rk4Replay: a joint limit within reach, a bad number; a lone slot on a
+  // CPU without AVX2).
   long mj_step_calls() const { return mj_step_calls_; }
 
  private:
