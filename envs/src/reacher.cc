@@ -254,9 +254,8 @@ void ReacherBatch::StepGroup(int first, int n, const float* actions, float* rewa
   }
   // Gymnasium's do_simulation: frame_skip mj_steps (its mj_rnePostConstraint
   // afterwards fills only cacc/cfrc_*, which nothing here reads), the group's
-  // slots side by side in the replay's lanes
-  // (Without AVX2 the four lanes cost about four mj_steps in SSE2 halves: a
-  // lone slot is faster through mj_step.)
+  // slots side by side in the replay's lanes. Without AVX2 the four lanes run
+  // in SSE2 halves, slower than mj_step for a lone slot: it takes mj_step.
   const bool replay = n > 1 || replay_.uses_avx2();
   for (int k = 0; k < kReacherFrameSkip; ++k) {
     const unsigned stepped = replay ? replay_.StepLanes(states, n) : 0u;
