@@ -323,9 +323,10 @@ LaneMask Forward(const mjModel* m, Work& w, const Lanes* qpos, const Lanes* qvel
 }
 
 // mj_step (mj_checkPos, mj_checkVel, mj_forward, mj_checkAcc, mj_RungeKutta
-// with N = 4) on the lanes; returns the lanes handed back. X[s] = (qpos, qvel)
-// of stage s, F[s] its qacc.
-LaneMask StepLanes(const mjModel* m, Lanes* qpos, Lanes* qvel, Lanes* qacc_warmstart, const Lanes* ctrl,
+// with N = 4) on the lanes; returns the lanes handed back as bits (no vector
+// crosses into the two entry points below: their ABIs for it differ). X[s] =
+// (qpos, qvel) of stage s, F[s] its qacc.
+unsigned StepLanes(const mjModel* m, Lanes* qpos, Lanes* qvel, Lanes* qacc_warmstart, const Lanes* ctrl,
                    Lanes* xpos_out) {
   const int nv = m->nv;
   Work w;
@@ -367,20 +368,21 @@ LaneMask StepLanes(const mjModel* m, Lanes* qpos, Lanes* qvel, Lanes* qacc_warms
   for (int j = 0; j < m->njnt; ++j) qpos[m->jnt_qposadr[j]] += h * dx[m->jnt_dofadr[j]];
   for (int k = 0; k < nv; ++k) qacc_warmstart[k] = f[3][k];  // mj_fwdConstraint's copy of the last stage
   for (int k = 0; k < 3 * m->nbody; ++k) xpos_out[k] = w.xpos[k];
-  return handed_back;
+  return mj::Bits(handed_back);
 }
 
 // The same code for CPUs with AVX2 (4 lanes an instruction) and without
 // (GCC splits each into SSE2 halves): AVX has no FMA, and without contraction
-// no instruction set changes a bit. They return the handed-back lanes as bits:
-// a vector return value would be passed differently on the two sides.
+// no instruction set changes a bit. Only pointers and bits cross into them:
+// a vector argument or return value is passed differently on the two sides
+// (GCC miscompiled it silently, clang refuses it).
 __attribute__((target("avx2"), flatten)) unsigned StepLanesAvx2(const mjModel* m, Lanes* qpos, Lanes* qvel,
                                                                 Lanes* warm, const Lanes* ctrl, Lanes* xpos) {
-  return mj::Bits(StepLanes(m, qpos, qvel, warm, ctrl, xpos));
+  return StepLanes(m, qpos, qvel, warm, ctrl, xpos);
 }
 __attribute__((flatten)) unsigned StepLanesBaseline(const mjModel* m, Lanes* qpos, Lanes* qvel, Lanes* warm,
                                                     const Lanes* ctrl, Lanes* xpos) {
-  return mj::Bits(StepLanes(m, qpos, qvel, warm, ctrl, xpos));
+  return StepLanes(m, qpos, qvel, warm, ctrl, xpos);
 }
 
 }  // namespace
