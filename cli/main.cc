@@ -3,18 +3,23 @@
 // subcommand's --help.
 #include <CLI/CLI.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <set>
 #include <string>
 #include <vector>
 
-#include "symx/models/train_command.h"
 #include "symx/render/landscape.h"
 #include "symx/render/render_command.h"
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
+#include "symx/common/paths.h"
 #include "symx/common/text_util.h"
 
 #ifndef SYMX_VERSION
@@ -88,6 +93,23 @@ CLI::Validator Seed() {
         return ok ? "" : "expects an integer 0..18446744073709551615, got '" + text + "'";
       },
       "UINT64");
+}
+
+// `symx train ...` continues as the trainer (models/tools/trainer_main.cc), a
+// program of its own because it needs LibTorch, which symx does not link. Only
+// returns if it cannot be run.
+int RunTrainer(const std::vector<std::string>& args) {
+  const std::string bin = symx::ExecutableDir();
+  const std::string trainer =
+      (std::filesystem::path(bin.empty() ? "." : bin) / ".." / "libexec" / "symx" / "symx_trainer").lexically_normal();
+  std::vector<char*> argv{const_cast<char*>(trainer.c_str())};
+  for (const std::string& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  std::fflush(stdout);
+  ::execv(trainer.c_str(), argv.data());
+  std::fprintf(stderr, "symx train: cannot run the trainer %s: %s (reinstall symx)\n", trainer.c_str(),
+               std::strerror(errno));
+  return 1;
 }
 
 }  // namespace
@@ -304,10 +326,9 @@ int main(int argc, char** argv) {
   if (*plugins) return symx::PluginsCommand(plugins_config);
   if (*tasks) return symx::TasksCommand();
   if (*train) {
-    if (train_schema) return symx::PrintTrainSchema();
+    if (train_schema) return RunTrainer({"--schema"});
     if (train_config.empty()) return UsageError("config is required: a training config (YAML), or --schema", "train");
-    symx::UseSingleThreadedTorch();
-    return symx::RunTrainCommand(train_config, !train_no_progress);
+    return train_no_progress ? RunTrainer({train_config, "--no-progress"}) : RunTrainer({train_config});
   }
   if (*import) {
     const std::string& out = import_options.output;

@@ -17,3 +17,11 @@ set_source_files_properties(src/fused_rmsprop.cc PROPERTIES COMPILE_OPTIONS -ffp
 configure_file(${PROJECT_SOURCE_DIR}/scripts/learning_curves.py
   ${CMAKE_BINARY_DIR}/share/symx/learning_curves.py COPYONLY)
 install(PROGRAMS ${PROJECT_SOURCE_DIR}/scripts/learning_curves.py DESTINATION ${CMAKE_INSTALL_DATADIR}/symx)
+
+# the program `symx train` runs (cli/main.cc execs <bin>/../libexec/symx/symx_trainer):
+# LibTorch stays out of the symx executable
+add_executable(symx_trainer tools/trainer_main.cc)
+target_link_libraries(symx_trainer PRIVATE symx_train symx_model)
+target_compile_options(symx_trainer PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_trainer PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/libexec/symx)
+install(TARGETS symx_trainer RUNTIME DESTINATION libexec/symx)

@@ -14,11 +14,23 @@ target_link_libraries(symx_task_config PUBLIC symx_common symx_envs)
 target_compile_options(symx_task_config PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_task_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-# TorchScript model loading and its native twin (the only runtime files that include LibTorch)
-add_library(symx_model STATIC src/model.cc src/model_file.cc src/native_mlp.cc)
+# Model loading: the trainer's exports on the native engine, read without
+# LibTorch (trainer_export.cc); no LibTorch in this library
+add_library(symx_model STATIC src/model.cc src/model_file.cc src/native_mlp.cc src/trainer_export.cc)
 target_include_directories(symx_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(symx_model PRIVATE symx_common ${TORCH_LIBRARIES} z)
+target_link_libraries(symx_model PRIVATE symx_common z ${CMAKE_DL_LIBS})
 target_compile_options(symx_model PRIVATE ${SYMX_WARNINGS})
+# LibTorch's interpreter for every other model: a library of its own, which
+# model.cc loads from <bin>/../lib/symx when a model first needs it, so that a
+# process whose models all run natively never loads LibTorch
+add_library(symx_torchscript MODULE src/torchscript_model.cc src/model_file.cc)
+target_include_directories(symx_torchscript PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_torchscript PRIVATE symx_common ${TORCH_LIBRARIES} z)
+target_compile_options(symx_torchscript PRIVATE ${SYMX_WARNINGS})
+set_target_properties(symx_torchscript PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/lib/symx
+  CXX_VISIBILITY_PRESET hidden)
+install(TARGETS symx_torchscript LIBRARY DESTINATION lib/symx)
+add_dependencies(symx_model symx_torchscript)  # whatever links symx_model can load it
 
 # the plugin SDK: header-only, the one part of symx for outsiders
 add_library(symx_plugin_sdk INTERFACE)

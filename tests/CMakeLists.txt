@@ -151,7 +151,7 @@ target_compile_definitions(learning_curves_test PRIVATE SYMX_SOURCE_DIR="${PROJE
 target_include_directories(learning_curves_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(learning_curves_test symx)
 symx_add_test(cli_test SOURCES cli_test.cc)
-target_compile_definitions(cli_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>")
+target_compile_definitions(cli_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>" SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(cli_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(cli_test symx)
 

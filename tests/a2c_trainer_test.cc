@@ -9,6 +9,8 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -100,6 +102,15 @@ TEST_F(A2CTest, ExportedFileGivesTheInMemoryValuesAndActions) {
     model->Act(obs.data(), 64, a.data());
     EXPECT_LT(MaxAbsDiff(v, ens.Value(m, obs.data(), 64)), 1e-5f);
     EXPECT_LT(MaxAbsDiff(a, ens.ActMean(m, obs.data(), 64)), 1e-5f);
+    // this build's export is the program the native engine recognises (runtime/src/trainer_export.cc),
+    // and the two engines give the same bits on it
+    EXPECT_STREQ(model->engine(), "native") << model->engine_reason();
+    auto script = ActorCriticModel::Load(path, kObsDim, kActDim, "widowx_reach", ModelEngine::kTorchScript);
+    std::vector<float> sv(64), sa(64 * kActDim);
+    script->Value(obs.data(), 64, sv.data());
+    script->Act(obs.data(), 64, sa.data());
+    EXPECT_EQ(std::memcmp(v.data(), sv.data(), v.size() * sizeof(float)), 0);
+    EXPECT_EQ(std::memcmp(a.data(), sa.data(), a.size() * sizeof(float)), 0);
   }
   // no temporary files left behind
   int files = 0;

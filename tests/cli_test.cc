@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 
 #include "run_shell.h"
@@ -16,6 +17,7 @@ namespace {
 
 using ::testing::AllOf;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 using Result = testing::ShellResult;
 
@@ -29,6 +31,32 @@ void ExpectUsage(const std::string& args, const std::string& line) {
   const Result r = Symx(args);
   EXPECT_EQ(r.status, 2) << args;
   EXPECT_EQ(r.output, line + "\n") << args;
+}
+
+// The dynamic loader's list of what a command loads (LD_DEBUG=files), and its status.
+Result LoadedBy(const std::string& args) {
+  return testing::RunShell("LD_DEBUG=files " + std::string(SYMX_BINARY) + " " + args + " 2>&1 >/dev/null");
+}
+
+TEST(Cli, LibTorchLoadsOnlyForAModelTheNativeEngineDoesNotRun) {
+  // the trainer's exports run natively: LibTorch's ~0.75 s start-up is never paid (docs/performance.md)
+  char dir[] = "/tmp/symx_cli_XXXXXX";
+  ASSERT_NE(::mkdtemp(dir), nullptr);
+  const std::string src = SYMX_SOURCE_DIR;
+  const Result version = LoadedBy("--version");
+  EXPECT_EQ(version.status, 0);
+  EXPECT_THAT(version.output, Not(HasSubstr("libtorch")));
+  const Result native = LoadedBy("run " + src + "/configs/experiment1.yaml --policy reflection -n 1 --no-figures "
+                                 "--no-progress -o " + dir + "/exp1");
+  EXPECT_EQ(native.status, 0);
+  EXPECT_THAT(native.output, HasSubstr("libmujoco"));  // the list is real
+  EXPECT_THAT(native.output, Not(HasSubstr("libtorch")));
+  // the pendulum's SB3 imports are TorchScript of their own: the engine's library and LibTorch come in
+  const Result imported = LoadedBy("run " + src + "/configs/pendulum.yaml --policy base -n 1 --no-figures "
+                                   "--no-progress -o " + dir + "/pendulum");
+  EXPECT_EQ(imported.status, 0);
+  EXPECT_THAT(imported.output, AllOf(HasSubstr("libsymx_torchscript.so"), HasSubstr("libtorch_cpu")));
+  testing::RunShell(std::string("rm -rf ") + dir);
 }
 
 TEST(Cli, UnknownSubcommandNamesItAndTheKnownOnes) {

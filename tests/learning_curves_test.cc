@@ -95,9 +95,12 @@ TEST_F(LearningCurvesTest, AFailedFigureIsOneWarningLineNotAFailedTraining) {
   EXPECT_TRUE(fs::is_regular_file(dir_ + "/set/a2c_seed000.pt"));
   EXPECT_FALSE(fs::exists(dir_ + "/set/learning_curves.png"));
 
-  // a symx without its share/symx folder: the script is not found
+  // a symx (and its trainer, libexec/symx/symx_trainer) without its share/symx folder: the script is not found
   fs::create_directories(dir_ + "/bin");
+  fs::create_directories(dir_ + "/libexec/symx");
   fs::copy_file(SYMX_BINARY, dir_ + "/bin/symx");
+  const fs::path trainer = fs::path(SYMX_BINARY).parent_path() / ".." / "libexec" / "symx" / "symx_trainer";
+  fs::copy_file(trainer, dir_ + "/libexec/symx/symx_trainer");
   r = Train(TrainConfig(dir_, "other"), dir_ + "/bin/symx");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("symx train: warning: no learning curves drawn: learning_curves.py not found "

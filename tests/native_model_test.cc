@@ -62,18 +62,30 @@ TEST(NativeModel, OtherWidthsAndNoNormalisationToo) {
 }
 
 TEST(NativeModel, AModuleThatOnlyLooksLikeAnExportStaysOnTorchScript) {
-  // the buffers and attributes of an export, but relu: the probe at load sees other numbers
+  // the buffers and attributes of an export, but relu: another program
+  const std::string kOther = "not an export of symx's trainer (its TorchScript code is another program)";
   const std::string dir = testing::MakeTempDir();
   testing::SaveExportLikeModel(dir + "/relu.pt", 4, "relu");
   const auto relu = ActorCriticModel::Load(dir + "/relu.pt", 15, 6);
   EXPECT_STREQ(relu->engine(), "torchscript");
-  EXPECT_EQ(relu->engine_reason(),
-            "the native engine's numbers differ from the TorchScript methods' on the probe batches");
+  EXPECT_EQ(relu->engine_reason(), kOther);
   // and a module with other buffer names
   testing::SaveRandomMlpModel(dir + "/other.pt", 5);
   const auto other = ActorCriticModel::Load(dir + "/other.pt", 15, 6);
   EXPECT_STREQ(other->engine(), "torchscript");
-  EXPECT_THAT(other->engine_reason(), ::testing::HasSubstr("obs_mean"));
+  EXPECT_EQ(other->engine_reason(), kOther);
+}
+
+TEST(NativeModel, AnExportForAnotherWidthGetsTheTorchScriptChecksError) {
+  // the native engine declines (obs_mean is 15 wide), and LibTorch's checks name the widths
+  const std::string path = std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed000.pt";
+  try {
+    ActorCriticModel::Load(path, 14, 6, "point_mass");
+    FAIL() << "loaded a 15-input model for 14 inputs";
+  } catch (const ModelError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              path + ": model expects 15 inputs, task point_mass gives 14: use a model trained on point_mass");
+  }
 }
 
 TEST(NativeModel, TheEnvironmentVariableTurnsItOff) {

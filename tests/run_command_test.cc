@@ -83,8 +83,8 @@ TEST_F(RunCommandTest, WritesTheResultsFolder) {
                               HasSubstr("identity"), HasSubstr("rotate_base+reflect_y")));
   // the test's models are not the exporter's layout: the run says so, last, with the first one's reason
   EXPECT_THAT(r.output, ::testing::EndsWith("symx run: note: 2 of 2 models ran on the TorchScript interpreter, not "
-                                            "the native engine (slower); " + dir_ + "/models/m0.pt: 'obs_mean' has "
-                                            "another dtype or shape\n"));
+                                            "the native engine (slower); " + dir_ + "/models/m0.pt: not an export of symx's "
+                                            "trainer (its TorchScript code is another program)\n"));
   const std::string out = dir_ + "/results";
   EXPECT_TRUE(fs::exists(out + "/config.resolved.yaml"));
   EXPECT_EQ(Lines(out + "/episodes.csv"), 1 + 2 * 3 * 8);
@@ -228,8 +228,10 @@ TEST_F(RunCommandTest, BadInputsExitNonZeroWithOneLine) {
                                    HasSubstr("plugin library 'no_such_thing' not found")));
   EXPECT_EQ(std::count(plugin.output.begin(), plugin.output.end(), '\n'), 1);
 
+  // bad's view alone is the identity's (a tie, which goes to the identity); composed with
+  // reflect_y it is the reflection's, which the critic prefers on about half of the steps
   const Result failing = Symx("run " + Config("  - {name: bad, library: faulty, params: {fail: action}}\n",
-                                              "  broken: {candidates: [bad]}\n"));
+                                              "  broken: {candidates: [[reflect_y, bad]]}\n"));
   EXPECT_EQ(failing.status, 1);
   EXPECT_THAT(failing.output, HasSubstr("plugin 'bad': transform_action failed: deliberate failure"));
   EXPECT_FALSE(fs::exists(dir_ + "/results/episodes.csv"));
@@ -380,7 +382,7 @@ TEST_F(RunCommandTest, TheFolderHoldsOneRunsConfigSummaryEpisodesAndFigures) {
   const std::string summary = ReadFile(out + "/summary.json");
   // a run that fails leaves the previous set whole: its config beside its summary
   const std::string failing = dir_ + "/failing.yaml";
-  fs::copy_file(Config("  - {name: bad, library: faulty, params: {fail: action}}\n", "  broken: {candidates: [bad]}\n"),
+  fs::copy_file(Config("  - {name: bad, library: faulty, params: {fail: action}}\n", "  broken: {candidates: [[reflect_y, bad]]}\n"),
                 failing);
   const Result failed = Symx("run --output " + out + " " + failing);
   ASSERT_EQ(failed.status, 1);

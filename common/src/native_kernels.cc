@@ -18,22 +18,24 @@ using Sgemm = void (*)(const char* transa, const char* transb, const int* m, con
 using Tanh16 = __m512 (*)(__m512);
 using Tanh8 = __m256 (*)(__m256);
 
-// A symbol of the libraries LibTorch itself was linked with: from the global
-// scope, or (in a library loaded RTLD_LOCAL, as Python loads extensions) from
-// the already loaded library by name; never a library of its own.
+// A symbol of the libraries LibTorch itself is linked with: from the global
+// scope, or (in a library loaded RTLD_LOCAL, as Python loads extensions and
+// symx loads its TorchScript engine) from the already loaded library by name;
+// else (no LibTorch in this process: symx run on native models) the library
+// of that name, which LibTorch, loaded later, then shares.
 void* Symbol(const char* name, const char* library) {
   if (void* sym = ::dlsym(RTLD_DEFAULT, name)) return sym;
   void* handle = ::dlopen(library, RTLD_NOW | RTLD_NOLOAD);
+  if (handle == nullptr) handle = ::dlopen(library, RTLD_NOW | RTLD_LOCAL);
   if (handle == nullptr) return nullptr;
-  void* sym = ::dlsym(handle, name);
-  ::dlclose(handle);  // NOLOAD took a reference; the library stays, LibTorch holds it
-  return sym;
+  return ::dlsym(handle, name);  // the handle stays open: the library stays for the process
 }
 
 struct Kernels {
   Sgemm sgemm = nullptr;
   Tanh16 tanh16 = nullptr;  // AVX-512 build of Sleef's 1-ulp tanh, where the CPU has AVX-512
   Tanh8 tanh8 = nullptr;    // else its AVX2 build (the one LibTorch 1.13 calls)
+  void (*set_threads)(int) = nullptr;  // OpenBLAS's thread count, where the BLAS is OpenBLAS
   std::string missing;
 };
 
@@ -41,14 +43,21 @@ const Kernels& Get() {
   static const Kernels k = [] {
     Kernels out;
     out.sgemm = reinterpret_cast<Sgemm>(Symbol("sgemm_", "libblas.so.3"));
+    for (const char* name : {"openblas_set_num_threads", "goto_set_num_threads"}) {
+      if (out.sgemm != nullptr && out.set_threads == nullptr) {
+        out.set_threads = reinterpret_cast<void (*)(int)>(Symbol(name, "libblas.so.3"));
+      }
+    }
     if (__builtin_cpu_supports("avx512f")) {
       out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
     }
     if (out.tanh16 == nullptr && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
       out.tanh8 = reinterpret_cast<Tanh8>(Symbol("Sleef_tanhf8_u10avx2", "libsleef.so.3"));
     }
-    if (out.sgemm == nullptr) out.missing = "no BLAS sgemm_ in this process";
-    if (out.tanh16 == nullptr && out.tanh8 == nullptr) out.missing = "no Sleef AVX2 or AVX-512 tanh in this process";
+    if (out.sgemm == nullptr) out.missing = "no BLAS sgemm_ (libblas.so.3) in this process";
+    if (out.tanh16 == nullptr && out.tanh8 == nullptr) {
+      out.missing = "no Sleef AVX2 or AVX-512 tanh (libsleef.so.3) in this process, or no AVX2";
+    }
     return out;
   }();
   return k;
@@ -82,6 +91,10 @@ int64_t Size(const Matrix& x, int dim) { return dim == 0 ? x.rows : x.cols; }
 }  // namespace
 
 const std::string& Missing() { return Get().missing; }
+
+void UseOneBlasThread() {
+  if (const Kernels& k = Get(); k.set_threads != nullptr) k.set_threads(1);
+}
 
 void Tanh(float* x, int64_t n) {
   const Kernels& k = Get();

@@ -4,6 +4,7 @@
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <set>
 #include <sstream>
 #include <utility>
@@ -208,6 +209,12 @@ bool LooksLikeText(const std::string& b) {
 }  // namespace
 
 std::string TorchScriptFileProblem(const std::string& path, const std::string& b) {
+  return TorchScriptFileProblem(path, b, nullptr);
+}
+
+std::string TorchScriptFileProblem(const std::string& path, const std::string& b,
+                                   std::map<std::string, std::string>* contents) {
+  if (contents != nullptr) contents->clear();
   const std::string pickle = "a torch.save pickle, not TorchScript: save it with torch.jit.save (see models/export_example.py)";
   if (b.empty()) return std::string("not a TorchScript file (empty, 0 bytes): ") + kExport;
   if (b.size() < 4 || b.compare(0, 4, "PK\x03\x04", 4) != 0) {
@@ -240,6 +247,7 @@ std::string TorchScriptFileProblem(const std::string& path, const std::string& b
       zip = "entry '" + name + "': " + inflate;
       break;
     }
+    if (contents != nullptr) (*contents)[name] = bytes;
     const uLong crc = crc32(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()),
                             static_cast<uInt>(bytes.size()));
     if (crc != entry.crc) {
@@ -271,6 +279,11 @@ std::string TorchScriptFileProblem(const std::string& path, const std::string& b
   if (!code || !constants || !data || !names.count(prefix + "version")) {
     return std::string("not a TorchScript file (a zip archive without TorchScript's code/, constants.pkl, "
                        "data.pkl and version): ") + kExport;
+  }
+  if (contents != nullptr) {  // named below the archive's folder
+    std::map<std::string, std::string> below;
+    for (auto& [name, bytes] : *contents) below.emplace(name.substr(prefix.size()), std::move(bytes));
+    contents->swap(below);
   }
   return "";
 }

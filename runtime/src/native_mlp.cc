@@ -1,7 +1,5 @@
 #include "native_mlp.h"
 
-#include <torch/script.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -9,6 +7,7 @@
 #include <type_traits>
 
 #include "symx/common/native_kernels.h"
+#include "trainer_export.h"
 
 namespace symx {
 namespace {
@@ -19,32 +18,30 @@ void FillRows(float* dst, const std::vector<float>& bias, int64_t rows) {
   for (int64_t r = 0; r < rows; ++r) std::memcpy(dst + r * cols, bias.data(), cols * sizeof(float));
 }
 
-// A tensor attribute of the module: its dtype and shape, copied out.
+// A buffer of the export with this dtype and shape, copied out.
 template <typename T>
-bool Buffer(const torch::jit::Module& m, const char* name, std::vector<int64_t> shape, std::vector<T>* out,
+bool Buffer(const TrainerExport& m, const std::string& name, std::vector<int64_t> shape, std::vector<T>* out,
             std::string* why) {
-  if (!m.hasattr(name) || !m.attr(name).isTensor()) {
-    *why = std::string("no tensor '") + name + "'";
+  const auto it = m.buffers.find(name);
+  if (it == m.buffers.end()) {
+    *why = "no tensor '" + name + "'";
     return false;
   }
-  const at::Tensor t = m.attr(name).toTensor();
-  const auto dtype = std::is_same_v<T, double> ? at::kDouble : at::kFloat;
-  if (t.scalar_type() != dtype || t.sizes().vec() != shape || t.device().type() != at::kCPU) {
-    *why = std::string("'") + name + "' has another dtype or shape";
+  if (it->second.dtype != (std::is_same_v<T, double> ? 'd' : 'f') || it->second.shape != shape) {
+    *why = "'" + name + "' has another dtype or shape";
     return false;
   }
-  const at::Tensor c = t.contiguous();
-  out->assign(c.data_ptr<T>(), c.data_ptr<T>() + c.numel());
+  out->assign(it->second.values.begin(), it->second.values.end());
   return true;
 }
 
-bool Stack(const torch::jit::Module& m, const std::string& p, int in, int out, NativeLayerStack* net,
-           std::string* why) {
-  if (!m.hasattr(p + "_w1") || !m.attr(p + "_w1").isTensor() || m.attr(p + "_w1").toTensor().dim() != 2) {
+bool Stack(const TrainerExport& m, const std::string& p, int in, int out, NativeLayerStack* net, std::string* why) {
+  const auto w1 = m.buffers.find(p + "_w1");
+  if (w1 == m.buffers.end() || w1->second.shape.size() != 2) {
     *why = "no 2-d tensor '" + p + "_w1'";
     return false;
   }
-  const int64_t width = m.attr(p + "_w1").toTensor().size(1);
+  const int64_t width = w1->second.shape[1];
   if (width < 1 || width > (1 << 20)) {  // BLAS refuses a zero leading dimension (LibTorch skips the call)
     *why = "'" + p + "_w1' has " + std::to_string(width) + " columns";
     return false;
@@ -53,15 +50,15 @@ bool Stack(const torch::jit::Module& m, const std::string& p, int in, int out, N
   net->in = in;
   net->hidden = h;
   net->out = out;
-  return Buffer(m, (p + "_w1").c_str(), {in, h}, &net->w1, why) && Buffer(m, (p + "_b1").c_str(), {h}, &net->b1, why) &&
-         Buffer(m, (p + "_w2").c_str(), {h, h}, &net->w2, why) && Buffer(m, (p + "_b2").c_str(), {h}, &net->b2, why) &&
-         Buffer(m, (p + "_w3").c_str(), {h, out}, &net->w3, why) && Buffer(m, (p + "_b3").c_str(), {out}, &net->b3, why);
+  return Buffer(m, p + "_w1", {in, h}, &net->w1, why) && Buffer(m, p + "_b1", {h}, &net->b1, why) &&
+         Buffer(m, p + "_w2", {h, h}, &net->w2, why) && Buffer(m, p + "_b2", {h}, &net->b2, why) &&
+         Buffer(m, p + "_w3", {h, out}, &net->w3, why) && Buffer(m, p + "_b3", {out}, &net->b3, why);
 }
 
 }  // namespace
 
-std::unique_ptr<NativeActorCritic> NativeActorCritic::FromModule(const torch::jit::Module& m, int obs_dim,
-                                                                 int act_dim, std::string* why) {
+std::unique_ptr<NativeActorCritic> NativeActorCritic::FromExport(const TrainerExport& m, int obs_dim, int act_dim,
+                                                                 std::string* why) {
   if (!native_kernels::Missing().empty()) {
     *why = native_kernels::Missing();
     return nullptr;
@@ -73,21 +70,10 @@ std::unique_ptr<NativeActorCritic> NativeActorCritic::FromModule(const torch::ji
       !Stack(m, "pi", obs_dim, act_dim, &n->actor_, why) || !Stack(m, "vf", obs_dim, 1, &n->critic_, why)) {
     return nullptr;
   }
-  for (const char* name : {"normalize_obs", "clip_obs", "epsilon"}) {
-    if (!m.hasattr(name)) {
-      *why = std::string("no attribute '") + name + "'";
-      return nullptr;
-    }
-  }
-  const c10::IValue normalize = m.attr("normalize_obs"), clip = m.attr("clip_obs"), eps = m.attr("epsilon");
-  if (!normalize.isBool() || !clip.isDouble() || !eps.isDouble()) {
-    *why = "normalize_obs, clip_obs or epsilon has another type";
-    return nullptr;
-  }
-  n->normalize_ = normalize.toBool();
-  n->clip_ = clip.toDouble();
+  n->normalize_ = m.normalize_obs;
+  n->clip_ = m.clip_obs;
   n->scale_.resize(obs_dim);
-  for (int j = 0; j < obs_dim; ++j) n->scale_[j] = std::sqrt(var[j] + eps.toDouble());  // torch.sqrt(var + eps)
+  for (int j = 0; j < obs_dim; ++j) n->scale_[j] = std::sqrt(var[j] + m.epsilon);  // torch.sqrt(var + eps)
   return n;
 }
 

@@ -4,12 +4,13 @@
 // the same BLAS sgemm calls with the same arguments that LibTorch makes, the
 // same Sleef tanh (its AVX-512 build where the CPU has it: bit for bit the
 // AVX2 one LibTorch calls, over all 2^32 floats) and the same double
-// arithmetic. ActorCriticModel uses it only after it gave bit-identical
-// outputs to the TorchScript methods on a probe batch (model.cc); anything
-// else (an unknown module, another BLAS or Sleef, a mismatch) stays on
-// TorchScript. The speed-up is the tanh: LibTorch's per-call overhead is small
-// beside Sleef's AVX2 tanh on batches of 100-300 rows (docs/performance.md).
-// Internal to runtime/; no LibTorch in this header.
+// arithmetic. ActorCriticModel uses it for files whose TorchScript code is the
+// trainer's own (trainer_export.h), read without LibTorch; anything else (an
+// unknown module, no BLAS or Sleef, a CPU without AVX2) stays on TorchScript.
+// tests/native_model_test.cc checks it against the TorchScript methods bit for
+// bit. The speed-up is the tanh: LibTorch's per-call overhead is small beside
+// Sleef's AVX2 tanh on batches of 100-300 rows (docs/performance.md).
+// Internal to runtime/; no LibTorch here.
 #pragma once
 
 #include <cstdint>
@@ -17,11 +18,9 @@
 #include <string>
 #include <vector>
 
-namespace torch::jit {
-struct Module;
-}
-
 namespace symx {
+
+struct TrainerExport;
 
 // One tanh-tanh-linear network, weights [in, out] row-major as exported.
 struct NativeLayerStack {
@@ -31,10 +30,10 @@ struct NativeLayerStack {
 
 class NativeActorCritic {
  public:
-  // The native form of `module`, or null (with the reason in *why) when it is
-  // not an export of symx's trainer for obs_dim inputs and act_dim actions, or
-  // this process lacks the BLAS or Sleef entry points LibTorch uses.
-  static std::unique_ptr<NativeActorCritic> FromModule(const torch::jit::Module& module, int obs_dim, int act_dim,
+  // The native form of a trainer's export, or null (with the reason in *why)
+  // when its shapes do not fit obs_dim inputs and act_dim actions, or the
+  // BLAS or Sleef entry points LibTorch uses cannot be found.
+  static std::unique_ptr<NativeActorCritic> FromExport(const TrainerExport& model, int obs_dim, int act_dim,
                                                        std::string* why);
 
   // rows x obs_dim in; values[rows] or actions[rows x act_dim] out. Thread-safe

@@ -71,6 +71,8 @@ def act(self, obs):
 
 void SaveExportLikeModel(const std::string& path, uint64_t seed, const std::string& activation, int hidden,
                          bool normalize) {
+  // the buffers and attributes in the trainer's order (models/src/a2c_export.cc), so that
+  // with tanh LibTorch prints the trainer's code for it, byte for byte
   torch::manual_seed(seed);
   torch::jit::Module module("SymxActorCritic");
   module.register_buffer("obs_mean", torch::randn({15}, torch::kDouble) * 0.2);
@@ -83,6 +85,7 @@ void SaveExportLikeModel(const std::string& path, uint64_t seed, const std::stri
     module.register_buffer(p + "_b2", torch::randn({hidden}) * 0.1);
     module.register_buffer(p + "_w3", torch::randn({hidden, out}) * 0.1);
     module.register_buffer(p + "_b3", torch::randn({out}) * 0.1);
+    if (p == "pi") module.register_buffer("log_std", torch::zeros({6}));
   }
   module.register_attribute("normalize_obs", c10::BoolType::get(), normalize);
   module.register_attribute("clip_obs", c10::FloatType::get(), 10.0);
@@ -105,6 +108,9 @@ def act(self, obs: Tensor) -> Tensor:
     h = torch.ACT(torch.addmm(self.pi_b1, x, self.pi_w1))
     h = torch.ACT(torch.addmm(self.pi_b2, h, self.pi_w2))
     return torch.addmm(self.pi_b3, h, self.pi_w3)
+
+def forward(self, obs: Tensor) -> Tensor:
+    return self.act(obs)
 )";
   for (std::size_t at; (at = script.find("ACT")) != std::string::npos;) script.replace(at, 3, activation);
   module.define(script);

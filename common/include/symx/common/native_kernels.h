@@ -16,8 +16,13 @@
 namespace symx::native_kernels {
 
 // Why the kernels cannot be used in this process ("" when they can): no BLAS
-// sgemm_ or no Sleef tanh loaded (LibTorch not linked or loaded), or no AVX2.
+// sgemm_ or no Sleef tanh (LibTorch's libblas.so.3 and libsleef.so.3, loaded
+// here if LibTorch is not), or no AVX2.
 const std::string& Missing();
+
+// The BLAS at one thread (OpenBLAS's own pool would oversubscribe symx's
+// worker threads: 1.5x slower, measured), where it is OpenBLAS.
+void UseOneBlasThread();
 
 // x[0..n) = tanh(x) in place, each element through Sleef's vector tanh (a
 // short tail zero-padded, as ATen's vml map does). Only when Missing() is "".
