@@ -17,6 +17,7 @@ add_library(symx_envs STATIC
   src/pendulum.cc
   src/reacher.cc
   src/mujoco_rk4.cc
+  src/widowx_lanes.cc
   src/task_registry.cc
   src/episode_runner.cc
   src/mujoco_handlers.cc
@@ -25,10 +26,10 @@ add_library(symx_envs STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/reacher_mjcf.cc)
 # the EE chain and the reacher's RK4 step replay MuJoCo's arithmetic operation
 # for operation (src/mujoco_spatial.h, src/mujoco_rk4.cc): no FMA
-# (-Wno-psabi: mujoco_rk4.cc's vector-typed helpers are inlined into one
+# (-Wno-psabi: mujoco_rk4.cc's and widowx_lanes.cc's vector-typed helpers are inlined into one
 # AVX2 and one baseline entry point; no vector crosses a call between them)
 set_source_files_properties(src/widowx_reach.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
-set_source_files_properties(src/mujoco_rk4.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
+set_source_files_properties(src/mujoco_rk4.cc src/widowx_lanes.cc PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-Wno-psabi")
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # PUBLIC: widowx_reach.h hands out mjModel pointers, and the tests call MuJoCo
 # through CallMujoco on corrupted copies of the model.

@@ -6,6 +6,7 @@
 #include <mujoco/mujoco.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <set>
@@ -87,19 +88,41 @@ TEST(WidowXKinematics, WristRollDoesNotMoveTheEndEffector) {
 // inline) gives mj_kinematics' site_xpos bit for bit, over random joints
 // beyond the limits, some exactly 0 (MuJoCo's shortcut for a zero angle),
 // tiny or a multiple of pi/2.
+// EndEffectors (four joint vectors in SIMD lanes, where the CPU has AVX2) gives
+// each of them EndEffector's bits; n = 1..4 vectors.
+void ExpectLanesEqualChain(WidowXKinematics& fk, const double (*q)[kNumJoints], int n, const char* what) {
+  const double* vectors[4];
+  std::array<double, 3> lanes[4];
+  for (int l = 0; l < n; ++l) vectors[l] = q[l];
+  fk.EndEffectors(vectors, n, lanes);
+  for (int l = 0; l < n; ++l) {
+    const auto one = fk.EndEffector(q[l]);
+    for (int k = 0; k < 3; ++k) {
+      if (std::isnan(one[k])) {
+        EXPECT_TRUE(std::isnan(lanes[l][k])) << what << " lane " << l << " axis " << k;
+      } else {
+        ASSERT_EQ(std::memcmp(&lanes[l][k], &one[k], sizeof(double)), 0)
+            << what << " lane " << l << " of " << n << " axis " << k << ": " << lanes[l][k] << " vs " << one[k];
+      }
+    }
+  }
+}
+
 void ExpectChainEqualsFullKinematics(std::shared_ptr<const WidowXModel> model) {
   WidowXKinematics fk(std::move(model));
   SplitMix64 rng(7);
   const double special[] = {0.0, -0.0, 1e-300, -1e-17, M_PI_2, -M_PI, 2 * M_PI};
+  double group[4][kNumJoints];
   for (int trial = 0; trial < 20000; ++trial) {
-    double q[kNumJoints];
-    for (double& v : q) {
-      v = rng.Uniform(-4.0, 4.0);
-      if (trial % 2 == 1 && rng.Uniform(0.0, 1.0) < 0.3) v = special[trial % 7];
+    double* q = group[trial % 4];
+    for (int j = 0; j < kNumJoints; ++j) {
+      q[j] = rng.Uniform(-4.0, 4.0);
+      if (trial % 2 == 1 && rng.Uniform(0.0, 1.0) < 0.3) q[j] = special[trial % 7];
     }
     const auto chain = fk.EndEffector(q);
     const auto full = fk.EndEffectorFullKinematics(q);
     for (int k = 0; k < 3; ++k) ASSERT_EQ(chain[k], full[k]) << "trial " << trial << " axis " << k;
+    if (trial % 4 == 3) ExpectLanesEqualChain(fk, group, 1 + (trial / 4) % 4, "random joints");
   }
   // a NaN or infinite joint: NaN where MuJoCo gives NaN (no shortcut hides it)
   for (const double bad : {std::nan(""), std::numeric_limits<double>::infinity()}) {
@@ -114,6 +137,10 @@ void ExpectChainEqualsFullKinematics(std::shared_ptr<const WidowXModel> model) {
           EXPECT_EQ(chain[k], full[k]) << "joint " << j << " axis " << k;
         }
       }
+      // beside three finite vectors in the other lanes, which it must not touch
+      double mixed[4][kNumJoints] = {{0.2, -0.1, 0.4, 0.3, -0.2}, {0}, {-1.0, 0.5, -0.5, 1.5, 0.25}, {3, 2, 1, 0, -1}};
+      std::copy(q, q + kNumJoints, mixed[1]);
+      ExpectLanesEqualChain(fk, mixed, 4, "a bad joint in lane 1");
     }
   }
 }
@@ -380,6 +407,32 @@ TEST(WidowXReachBatch, SameSeedSameEpisodesWhateverTheBatchSize) {
     EXPECT_EQ(alone, batched) << StartModeName(start);
     EXPECT_EQ(alone, pairs) << StartModeName(start);
     EXPECT_NE(alone, Trajectories(4, 4, 43, start)) << "another seed, other episodes";
+  }
+}
+
+TEST(WidowXReachBatch, AStepOfTheBatchIsEachSlotsStepOne) {
+  // Step poses four slots at once (widowx_lanes.h); StepOne poses one: the same bits for
+  // 7 slots (a group of four and one of three), clipped and unclipped actions
+  WidowXReachOptions options;
+  options.start = StartMode::kRandomBase;
+  WidowXReachBatch batch(7, options), single(7, options);
+  batch.ResetAll(5, 0);
+  single.ResetAll(5, 0);
+  SplitMix64 rng(11);
+  std::vector<float> actions(7 * kActDim), rewards(7);
+  for (int t = 0; t < kEpisodeSteps; ++t) {
+    for (float& a : actions) a = static_cast<float>(rng.Uniform(-3.0, 3.0));
+    batch.Step(actions.data(), rewards.data());
+    for (int i = 0; i < 7; ++i) {
+      const float one = single.StepOne(i, actions.data() + i * kActDim);
+      ASSERT_EQ(std::memcmp(&one, &rewards[i], sizeof(float)), 0) << "step " << t << " slot " << i;
+      ASSERT_EQ(std::memcmp(batch.observation(i), single.observation(i), kObsDim * sizeof(float)), 0)
+          << "step " << t << " slot " << i;
+      double a[2], b[2];
+      batch.Metrics(i, a);
+      single.Metrics(i, b);
+      ASSERT_EQ(std::memcmp(a, b, sizeof(a)), 0) << "step " << t << " slot " << i;
+    }
   }
 }
 

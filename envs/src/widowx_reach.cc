@@ -11,6 +11,7 @@
 #include "symx/envs/mujoco_handlers.h"
 #include "symx/envs/seeding.h"
 #include "mujoco_spatial.h"
+#include "widowx_lanes.h"
 
 namespace symx {
 
@@ -144,6 +145,50 @@ std::array<double, 3> WidowXKinematics::EndEffector(const double* q) {
   return {out[0], out[1], out[2]};
 }
 
+bool WidowXKinematics::lanes() const {
+  const mjModel* m = model_->model();
+  return widowx_lanes::HasAvx2() && !model_->ee_chain().empty() && m->nbody <= widowx_lanes::kMaxBodies &&
+         m->njnt <= widowx_lanes::kMaxJoints && m->nq <= widowx_lanes::kMaxQpos;
+}
+
+void WidowXKinematics::EndEffectors(const double* const* q, int n, std::array<double, 3>* ee) {
+  if (n < 1 || n > 4) throw std::invalid_argument("WidowXKinematics::EndEffectors: 1 to 4 joint vectors");
+  if (!lanes()) {
+    for (int l = 0; l < n; ++l) ee[l] = EndEffector(q[l]);
+    return;
+  }
+  const mjModel* m = model_->model();
+  const int site = model_->ee_site();
+  const int body = m->site_bodyid[site];
+  widowx_lanes::Chain chain;
+  chain.m = m;
+  chain.bodies = model_->ee_chain().data();
+  chain.length = static_cast<int>(model_->ee_chain().size());
+  chain.world = data_->xpos;  // the world body, posed by the constructor
+  chain.world_quat = data_->xquat;
+  chain.world_mat = data_->xmat;
+  chain.body = body;
+  if (m->site_sameframe[site] == 2) {  // as EndEffector: the body's inertial frame
+    chain.local = m->body_ipos + 3 * body;
+    chain.sameframe = m->body_sameframe[body];
+  } else {
+    chain.local = m->site_pos + 3 * site;
+    chain.sameframe = m->site_sameframe[site];
+  }
+  // each lane's qpos: the mjData's (the other joints as the constructor left them), the arm's joints from q
+  double qpos[4][widowx_lanes::kMaxQpos];
+  const double* lanes[4];
+  for (int l = 0; l < 4; ++l) {
+    const double* ql = q[l < n ? l : 0];
+    std::copy(data_->qpos, data_->qpos + m->nq, qpos[l]);
+    for (int j = 0; j < kNumJoints; ++j) qpos[l][model_->qpos_address()[j]] = ql[j];
+    lanes[l] = qpos[l];
+  }
+  double out[4][3];
+  widowx_lanes::EndEffectors(chain, lanes, out);
+  for (int l = 0; l < n; ++l) ee[l] = {out[l][0], out[l][1], out[l][2]};
+}
+
 std::array<double, 3> WidowXKinematics::EndEffectorFullKinematics(const double* q) {
   const mjModel* m = model_->model();
   for (int j = 0; j < kNumJoints; ++j) data_->qpos[model_->qpos_address()[j]] = q[j];
@@ -224,10 +269,11 @@ void WidowXReachBatch::Metrics(int env, double* out) const {
   out[1] = distance_[env];
 }
 
-void WidowXReachBatch::UpdateKinematics(int env) {
+void WidowXReachBatch::UpdateKinematics(int env) { Observe(env, kinematics_.EndEffector(q_.data() + env * kNumJoints)); }
+
+void WidowXReachBatch::Observe(int env, const std::array<double, 3>& ee) {
   const double* q = q_.data() + env * kNumJoints;
   const double* goal = goal_.data() + env * 3;
-  const std::array<double, 3> ee = kinematics_.EndEffector(q);
   std::copy(ee.begin(), ee.end(), ee_.begin() + env * 3);
 
   float* o = obs_.data() + env * kObsDim;
@@ -260,21 +306,43 @@ float WidowXReachBatch::StepOne(int env, const float* action) {
   return StepChecked(env, action);
 }
 
-float WidowXReachBatch::StepChecked(int env, const float* action) {
+void WidowXReachBatch::MoveJoints(int env, const float* action) {
   double* q = q_.data() + env * kNumJoints;
   for (int j = 0; j < kNumJoints; ++j) {
     const float a = std::clamp(action[j], kActionLow, kActionHigh);
     q[j] = std::clamp(q[j] + static_cast<double>(a) * kActionScale[j], -kJointLimit, kJointLimit);
   }
   ++steps_[env];
-  UpdateKinematics(env);
+}
+
+float WidowXReachBatch::Reward(int env) {
   min_distance_[env] = std::min(min_distance_[env], distance_[env]);
   return ReachReward(distance_[env]);
 }
 
+float WidowXReachBatch::StepChecked(int env, const float* action) {
+  MoveJoints(env, action);
+  UpdateKinematics(env);
+  return Reward(env);
+}
+
 void WidowXReachBatch::Step(const float* actions, float* rewards) {
   for (int i = 0; i < num_envs_; ++i) CheckAction(i, actions + i * kActDim);
-  for (int i = 0; i < num_envs_; ++i) rewards[i] = StepChecked(i, actions + i * kActDim);
+  if (!kinematics_.lanes()) {
+    for (int i = 0; i < num_envs_; ++i) rewards[i] = StepChecked(i, actions + i * kActDim);
+    return;
+  }
+  // four slots' kinematics at once (the same bits as one by one)
+  for (int i = 0; i < num_envs_; ++i) MoveJoints(i, actions + i * kActDim);
+  for (int first = 0; first < num_envs_; first += 4) {
+    const int n = std::min(4, num_envs_ - first);
+    const double* q[4];
+    std::array<double, 3> ee[4];
+    for (int l = 0; l < n; ++l) q[l] = q_.data() + (first + l) * kNumJoints;
+    kinematics_.EndEffectors(q, n, ee);
+    for (int l = 0; l < n; ++l) Observe(first + l, ee[l]);
+  }
+  for (int i = 0; i < num_envs_; ++i) rewards[i] = Reward(i);
 }
 
 StartMode ParseStartMode(const std::string& name) {

@@ -43,7 +43,7 @@ class MpiWorld {
 
  private:
   int rank_ = 0, size_ = 1;
-  bool started_ = false;
+  [[maybe_unused]] bool started_ = false;  // this process called MPI_Init (unused without MPI)
   std::mutex mutex_;  // MPI_THREAD_SERIALIZED: one MPI call at a time
 };
 

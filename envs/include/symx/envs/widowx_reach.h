@@ -86,8 +86,14 @@ class WidowXKinematics {
   WidowXKinematics& operator=(const WidowXKinematics&) = delete;
 
   std::array<double, 3> EndEffector(const double* q);
+  // The end effectors of n (1..4) joint vectors q[0..n), four at once in SIMD
+  // lanes where the CPU has AVX2 (envs/src/widowx_lanes.h): the same bits as
+  // EndEffector on each.
+  void EndEffectors(const double* const* q, int n, std::array<double, 3>* ee);
   // the same through the whole of mj_kinematics (the reference of the tests)
   std::array<double, 3> EndEffectorFullKinematics(const double* q);
+  // Whether EndEffectors runs four in lanes here (else one by one).
+  bool lanes() const;
 
  private:
   std::shared_ptr<const WidowXModel> model_;
@@ -146,7 +152,10 @@ class WidowXReachBatch : public TaskBatch {
   void ResetFrom(int env, SplitMix64& stream);
   void CheckAction(int env, const float* action) const;
   float StepChecked(int env, const float* action);
+  void MoveJoints(int env, const float* action);  // the action's joint step, clipped; one step more
   void UpdateKinematics(int env);
+  void Observe(int env, const std::array<double, 3>& ee);  // obs and distance from the EE
+  float Reward(int env);                                   // this step's reward; min_distance updated
 
   int num_envs_;
   WidowXReachOptions options_;
