@@ -10,8 +10,11 @@
 # on main at 1e53c2a before tasks became a registry (docs/tasks.md), and
 # re-taken in this canonical form on b9b594d, before provenance was added. A
 # refactor of the engine must keep them; a change that means to alter results
-# updates the digests and says why. Not part of ctest: LibTorch's float
-# results may differ on another CPU.
+# updates the digests and says why. Each file has one digest per CPU kind it
+# was taken on (OpenBLAS chooses its kernels by CPU, and their float sums
+# differ): the AMD EPYC ones above, and those of an Intel Xeon (OpenBLAS's
+# SkylakeX kernels), taken on 2026-12-15 with main at 705292b and unchanged
+# since. Not part of ctest: another CPU may give other digests.
 #   bash scripts/check_experiments_unchanged.sh [BUILD_DIR]     (about 90 s on 2 cores)
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -41,12 +44,13 @@ for e in 1 2; do
   "$build/bin/symx" run --no-progress --no-figures --fresh -o "$out/experiment$e" \
     "$root/configs/experiment$e.yaml" > "$out/experiment$e.log"
   for f in summary.json episodes.csv; do
-    want=$(awk -v k="experiment$e/$f" '$1 == k {print $2}' "$root/tests/data/experiment_digests.txt")
+    # one accepted digest per CPU kind (OpenBLAS picks its kernels by CPU: float sums differ)
+    wants=$(awk -v k="experiment$e/$f" '$1 == k {print $2}' "$root/tests/data/experiment_digests.txt")
     got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | canonical "$f" | sha256sum | cut -d' ' -f1)
-    if [ "$got" = "$want" ]; then
+    if printf '%s\n' "$wants" | grep -qx "$got"; then
       echo "experiment$e/$f: unchanged"
     else
-      echo "experiment$e/$f: CHANGED (sha256 $got, expected $want)"
+      echo "experiment$e/$f: CHANGED (sha256 $got, expected one of: $(echo $wants))"
       status=1
     fi
   done

@@ -13,9 +13,13 @@ namespace symx {
 namespace {
 
 // rows copies of the bias: addmm's result starts as its broadcast `self`
+// (a plain loop, which the compiler vectorises: a memcpy per row of 64 floats cost more than the copy)
 void FillRows(float* dst, const std::vector<float>& bias, int64_t rows) {
-  const std::size_t cols = bias.size();
-  for (int64_t r = 0; r < rows; ++r) std::memcpy(dst + r * cols, bias.data(), cols * sizeof(float));
+  const int64_t cols = static_cast<int64_t>(bias.size());
+  const float* b = bias.data();
+  for (int64_t r = 0; r < rows; ++r, dst += cols) {
+    for (int64_t c = 0; c < cols; ++c) dst[c] = b[c];
+  }
 }
 
 // A buffer of the export with this dtype and shape, copied out.
@@ -82,11 +86,16 @@ void NativeActorCritic::Forward(const NativeLayerStack& net, const float* obs, i
   const std::size_t n_in = static_cast<std::size_t>(rows) * obs_dim_;
   x.resize(n_in);
   if (normalize_) {
-    // (obs.double() - mean) / sqrt(var + eps), clamped, then .float()
-    for (int64_t r = 0; r < rows; ++r) {
+    // (obs.double() - mean) / sqrt(var + eps), clamped (std::min(std::max(z, lo), hi), NaN kept), then
+    // .float(); written with selects so that the compiler vectorises it
+    const double* mean = mean_.data();
+    const double* scale = scale_.data();
+    const double lo = -clip_, hi = clip_;
+    float* xr = x.data();
+    for (int64_t r = 0; r < rows; ++r, obs += obs_dim_, xr += obs_dim_) {
       for (int j = 0; j < obs_dim_; ++j) {
-        const double z = (static_cast<double>(obs[r * obs_dim_ + j]) - mean_[j]) / scale_[j];
-        x[r * obs_dim_ + j] = static_cast<float>(std::isnan(z) ? z : std::min(std::max(z, -clip_), clip_));
+        const double z = (static_cast<double>(obs[j]) - mean[j]) / scale[j];
+        xr[j] = static_cast<float>(z != z ? z : (z < lo ? lo : (hi < z ? hi : z)));
       }
     }
   } else {
