@@ -73,17 +73,24 @@ void A2CEnsemble::Impl::InitWeights() {
 }
 
 void A2CEnsemble::Impl::NormalizeRows(int m, const float* raw, float* out, int rows) const {
+  const int n = rows * obs_dim;
+  if (!hp.normalize_obs) {
+    for (int i = 0; i < n; ++i) out[i] = raw[i];
+    return;
+  }
+  // (x - mean) / sqrt(var + eps), clamped: the square roots once a call, not once a row, and the
+  // clamp as std::clamp's selects, so that the compiler vectorises the loop (the same numbers)
   const RunningMeanStd& rms = obs_rms[m];
-  for (int r = 0; r < rows; ++r) {
+  thread_local std::vector<double> scale;
+  scale.resize(obs_dim);
+  for (int k = 0; k < obs_dim; ++k) scale[k] = std::sqrt(rms.var[k] + hp.norm_epsilon);
+  const double* mean = rms.mean.data();
+  const double* sc = scale.data();
+  const double lo = -hp.clip_obs, hi = hp.clip_obs;
+  for (int r = 0; r < rows; ++r, raw += obs_dim, out += obs_dim) {
     for (int k = 0; k < obs_dim; ++k) {
-      const double x = raw[r * obs_dim + k];
-      if (!hp.normalize_obs) {
-        out[r * obs_dim + k] = static_cast<float>(x);
-        continue;
-      }
-      double z = (x - rms.mean[k]) / std::sqrt(rms.var[k] + hp.norm_epsilon);
-      z = std::clamp(z, -hp.clip_obs, hp.clip_obs);
-      out[r * obs_dim + k] = static_cast<float>(z);
+      const double z = (static_cast<double>(raw[k]) - mean[k]) / sc[k];
+      out[k] = static_cast<float>(z < lo ? lo : (hi < z ? hi : z));
     }
   }
 }

@@ -60,11 +60,15 @@ void FillBias(bool native, const at::Tensor& bias, at::Tensor& out) {
     out.copy_(bias.expand_as(out));
     return;
   }
+  // plain loops, which the compiler vectorises: a memcpy per row of 64 floats cost more than the copy
   const int64_t cols = out.size(2);
   for (int64_t k = 0; k < out.size(0); ++k) {
     const float* src = bias.data_ptr<float>() + k * bias.stride(0);
     float* dst = out.data_ptr<float>() + k * out.stride(0);
-    for (int64_t r = 0; r < out.size(1); ++r) std::memcpy(dst + r * out.stride(1), src, sizeof(float) * cols);
+    for (int64_t r = 0; r < out.size(1); ++r) {
+      float* row = dst + r * out.stride(1);
+      for (int64_t c = 0; c < cols; ++c) row[c] = src[c];
+    }
   }
 }
 
