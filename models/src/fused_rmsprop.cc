@@ -37,27 +37,64 @@ inline void Element(float c, const Constants& k, bool fma, float& g, float& sq, 
   p = p + (k.neg_lr * g) / (std::sqrt(sq) + k.eps);
 }
 
+// 8 elements of the vectorised loop, in AVX2
+__attribute__((target("avx2,fma"), always_inline)) inline void Eight(float* gr, float* sr, float* pr, __m256 cv,
+                                                                     const Constants& k, bool vector_fma) {
+  const __m256 alpha = _mm256_set1_ps(k.alpha), oma = _mm256_set1_ps(k.one_minus_alpha);
+  const __m256 eps = _mm256_set1_ps(k.eps), neg_lr = _mm256_set1_ps(k.neg_lr);
+  const __m256 gv = _mm256_mul_ps(_mm256_loadu_ps(gr), cv);
+  __m256 sv = _mm256_mul_ps(_mm256_loadu_ps(sr), alpha);
+  const __m256 t = _mm256_mul_ps(oma, gv);
+  sv = vector_fma ? _mm256_fmadd_ps(t, gv, sv) : _mm256_add_ps(sv, _mm256_mul_ps(t, gv));
+  const __m256 step = _mm256_div_ps(_mm256_mul_ps(neg_lr, gv), _mm256_add_ps(_mm256_sqrt_ps(sv), eps));
+  _mm256_storeu_ps(gr, gv);
+  _mm256_storeu_ps(sr, sv);
+  _mm256_storeu_ps(pr, _mm256_add_ps(_mm256_loadu_ps(pr), step));
+}
+
 __attribute__((target("avx2,fma"))) void Rows(const float* norm, float* g, float* sq, float* p, int64_t M,
                                               int64_t P, const Constants& k, bool vector_fma, bool tail_fma) {
   const int64_t n = M * P, vector_end = n - n % 16;  // ATen's vectorised loop: 2 x 8 floats a step
-  const __m256 alpha = _mm256_set1_ps(k.alpha), oma = _mm256_set1_ps(k.one_minus_alpha);
-  const __m256 eps = _mm256_set1_ps(k.eps), neg_lr = _mm256_set1_ps(k.neg_lr);
   for (int64_t m = 0; m < M; ++m) {
     const float c = Coefficient(norm[m], k);
     const __m256 cv = _mm256_set1_ps(c);
     const int64_t row = m * P, body = std::clamp<int64_t>(vector_end - row, 0, P);
     float *gr = g + row, *sr = sq + row, *pr = p + row;
     int64_t j = 0;
-    for (; j + 8 <= body; j += 8) {
-      const __m256 gv = _mm256_mul_ps(_mm256_loadu_ps(gr + j), cv);
-      __m256 sv = _mm256_mul_ps(_mm256_loadu_ps(sr + j), alpha);
-      const __m256 t = _mm256_mul_ps(oma, gv);
-      sv = vector_fma ? _mm256_fmadd_ps(t, gv, sv) : _mm256_add_ps(sv, _mm256_mul_ps(t, gv));
-      const __m256 step = _mm256_div_ps(_mm256_mul_ps(neg_lr, gv), _mm256_add_ps(_mm256_sqrt_ps(sv), eps));
-      _mm256_storeu_ps(gr + j, gv);
-      _mm256_storeu_ps(sr + j, sv);
-      _mm256_storeu_ps(pr + j, _mm256_add_ps(_mm256_loadu_ps(pr + j), step));
+    for (; j + 8 <= body; j += 8) Eight(gr + j, sr + j, pr + j, cv, k, vector_fma);
+    for (; j < body; ++j) Element(c, k, vector_fma, gr[j], sr[j], pr[j]);
+    for (; j < P; ++j) Element(c, k, tail_fma, gr[j], sr[j], pr[j]);
+  }
+}
+
+// The same element for element with 16 lanes an instruction where the CPU has
+// AVX-512 (each lane's multiply, FMA, square root, add and divide round as in
+// 8 lanes; where an element goes, vector loop or tail, is the same): ~2x.
+__attribute__((target("avx512f,avx2,fma"))) void Rows512(const float* norm, float* g, float* sq, float* p, int64_t M,
+                                                        int64_t P, const Constants& k, bool vector_fma,
+                                                        bool tail_fma) {
+  const int64_t n = M * P, vector_end = n - n % 16;
+  const __m512 alpha = _mm512_set1_ps(k.alpha), oma = _mm512_set1_ps(k.one_minus_alpha);
+  const __m512 eps = _mm512_set1_ps(k.eps), neg_lr = _mm512_set1_ps(k.neg_lr);
+  for (int64_t m = 0; m < M; ++m) {
+    const float c = Coefficient(norm[m], k);
+    const __m512 cv = _mm512_set1_ps(c);
+    const int64_t row = m * P, body = std::clamp<int64_t>(vector_end - row, 0, P);
+    float *gr = g + row, *sr = sq + row, *pr = p + row;
+    int64_t j = 0;
+    for (; j + 16 <= body; j += 16) {
+      const __m512 gv = _mm512_mul_ps(_mm512_loadu_ps(gr + j), cv);
+      __m512 sv = _mm512_mul_ps(_mm512_loadu_ps(sr + j), alpha);
+      const __m512 t = _mm512_mul_ps(oma, gv);
+      sv = vector_fma ? _mm512_fmadd_ps(t, gv, sv) : _mm512_add_ps(sv, _mm512_mul_ps(t, gv));
+      // (maskz with every lane: _mm512_sqrt_ps's undefined pass-through draws a false GCC 12 warning)
+      const __m512 root = _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), sv);
+      const __m512 step = _mm512_div_ps(_mm512_mul_ps(neg_lr, gv), _mm512_add_ps(root, eps));
+      _mm512_storeu_ps(gr + j, gv);
+      _mm512_storeu_ps(sr + j, sv);
+      _mm512_storeu_ps(pr + j, _mm512_add_ps(_mm512_loadu_ps(pr + j), step));
     }
+    for (; j + 8 <= body; j += 8) Eight(gr + j, sr + j, pr + j, _mm256_set1_ps(c), k, vector_fma);
     for (; j < body; ++j) Element(c, k, vector_fma, gr[j], sr[j], pr[j]);
     for (; j < P; ++j) Element(c, k, tail_fma, gr[j], sr[j], pr[j]);
   }
@@ -98,7 +135,8 @@ const FusedRmsprop* FusedRmsprop::ForThisLibTorch() {
 
 void FusedRmsprop::Apply(const float* norm, float* g, float* sq, float* p, int64_t M, int64_t P,
                          const RmspropStep& s) const {
-  Rows(norm, g, sq, p, M, P, ToFloat(s), vector_fma_, tail_fma_);
+  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  (avx512 ? Rows512 : Rows)(norm, g, sq, p, M, P, ToFloat(s), vector_fma_, tail_fma_);
 }
 
 // clip_grad_norm_ and torch.optim.RMSprop as LibTorch ops (the reference)
