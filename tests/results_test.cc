@@ -25,6 +25,7 @@
 namespace symx {
 namespace {
 
+using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
 
@@ -357,6 +358,38 @@ TEST(FileSets, AFileThatCannotBeWrittenLeavesThePreviousSetWholeAndNoTemporaries
   set.Commit();
   EXPECT_EQ(ReadFile(dir + "/config.resolved.yaml"), "new config");
   EXPECT_EQ(ReadFile(dir + "/episodes.csv"), "new episodes");
+}
+
+// symx run's job files: written, flushed and renamed on a thread of their own;
+// Finish returns when every file is whole in place, and a failure is reported
+// once, naming the file, with the writes after it dropped.
+TEST(BackgroundWriters, EveryFileIsWholeInPlaceAfterFinishAndAFailureIsReportedOnce) {
+  const std::string dir = testing::MakeTempDir();
+  std::vector<std::string> errors;
+  {
+    BackgroundWriter writer([&](const std::string& e) { errors.push_back(e); });
+    for (int i = 0; i < 50; ++i) writer.Write(dir + "/f" + std::to_string(i), std::string(1000 + i, 'a' + i % 26));
+    writer.Finish();
+    for (int i = 0; i < 50; ++i) ASSERT_EQ(ReadFile(dir + "/f" + std::to_string(i)), std::string(1000 + i, 'a' + i % 26));
+    EXPECT_TRUE(errors.empty());
+    writer.Write(dir + "/no such folder/x", "x");
+    for (int i = 0; i < 5; ++i) writer.Write(dir + "/after" + std::to_string(i), "y");
+    writer.Finish();
+    ASSERT_EQ(errors.size(), 1u);
+    EXPECT_THAT(errors[0], AllOf(HasSubstr(dir + "/no such folder/x"), HasSubstr("cannot write")));
+  }
+  int files = 0;
+  for ([[maybe_unused]] const auto& entry : std::filesystem::directory_iterator(dir)) ++files;
+  EXPECT_EQ(files, 50);  // the writes after the failure (in order, one thread) were dropped
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    EXPECT_EQ(entry.path().filename().string().find(".tmp."), std::string::npos) << "a temporary left";
+  }
+  // the destructor waits too
+  {
+    BackgroundWriter writer([&](const std::string& e) { errors.push_back(e); });
+    writer.Write(dir + "/last", std::string(100000, 'z'));
+  }
+  EXPECT_EQ(ReadFile(dir + "/last"), std::string(100000, 'z'));
 }
 
 // summary.json's provenance: the last object when set, absent when not (the

@@ -67,6 +67,61 @@ void WriteFileAtomically(const std::string& path, const std::string& content) {
   RenameInto(WriteTemporary(path, content), path);
 }
 
+BackgroundWriter::BackgroundWriter(std::function<void(const std::string&)> on_error)
+    : on_error_(std::move(on_error)), thread_([this] { Run(); }) {}
+
+BackgroundWriter::~BackgroundWriter() {
+  Finish();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    stop_ = true;
+  }
+  wake_.notify_one();
+  thread_.join();
+}
+
+void BackgroundWriter::Write(std::string path, std::string content) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (failed_) return;
+    queue_.emplace_back(std::move(path), std::move(content));
+  }
+  wake_.notify_one();
+}
+
+void BackgroundWriter::Finish() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  drained_.wait(lock, [this] { return queue_.empty() && !busy_; });
+}
+
+void BackgroundWriter::Run() {
+  std::unique_lock<std::mutex> lock(mutex_);
+  for (;;) {
+    wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
+    if (queue_.empty()) return;  // stop_, nothing left
+    auto [path, content] = std::move(queue_.front());
+    queue_.pop_front();
+    busy_ = true;
+    lock.unlock();
+    std::string error;
+    try {
+      WriteFileAtomically(path, content);
+    } catch (const std::exception& e) {
+      error = e.what();
+    }
+    lock.lock();
+    if (!error.empty() && !failed_) {
+      failed_ = true;
+      queue_.clear();
+      lock.unlock();
+      on_error_(error);  // still busy_: Finish returns only after the error is reported
+      lock.lock();
+    }
+    busy_ = false;
+    if (queue_.empty()) drained_.notify_all();
+  }
+}
+
 void FileSet::Add(const std::string& path, const std::string& content) {
   staged_.emplace_back(path, WriteTemporary(path, content));
 }

@@ -75,9 +75,12 @@ struct Execution {
 };
 
 // One job of this process: its episodes (run_plan.cc), then its job file.
-void RunOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps) {
+// The job's file goes to `writer`, which writes, flushes and renames it on its
+// own thread (the worker goes on to its next job).
+void RunOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps,
+               BackgroundWriter& writer) {
   EvaluateOneJob(job, config, symmetries, steps);
-  WriteFileAtomically(job.file, JobCsv(job.result, job.fingerprint));
+  writer.Write(job.file, JobCsv(job.result, job.fingerprint));
   job.done = true;
 }
 
@@ -140,6 +143,8 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
                                "or another symx on that node)");
     }
   };
+  // every job file in place before this returns (its destructor waits), also after a stop
+  BackgroundWriter writer([&](const std::string& error) { fail(error); });
   const auto start = std::chrono::steady_clock::now();
   const int serving = world.distributed() ? 1 : 0;  // worker 0 answers the other ranks
   auto worker = [&](int index) {
@@ -150,7 +155,7 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
     }
     for (int i = take(); i >= 0; i = take()) {
       try {
-        RunOneJob(jobs[i], config, symmetries, steps);
+        RunOneJob(jobs[i], config, symmetries, steps, writer);
         finished.fetch_add(1);
       } catch (const Interrupted&) {
         return;
@@ -162,6 +167,8 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
   };
   WorkerPool pool(serving + std::min(config.threads, std::max(to_run, 0)), &StopRequested(), worker);
   pool.Join(&line);
+  writer.Finish();
+  std::lock_guard<std::mutex> lock(error_mutex);
   return {first_error, finished.load(), steps.load(),
           std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
 }
