@@ -36,6 +36,14 @@ def test_installed_module(tmp_path):
     assert pathlib.Path(module).resolve().parent == site.resolve()
     assert pathlib.Path(plugin).resolve() == (prefix / "lib" / "symx" / "plugins" / "libsymx_reflection.so").resolve()
     assert shape == "(2, 6)"
+    # the prefix's TorchScript engine (lib/symx/libsymx_torchscript.so) for a model that is no trainer
+    # export, and its trainer (libexec/symx/symx_trainer) behind `symx train`
+    sb3 = pathlib.Path(MODEL).resolve().parents[1] / "pendulum" / "rl_zoo_a2c.pt"
+    engine = subprocess.run([sys.executable, "-c", f"import symx; p = symx.Policy({str(sb3)!r}, task='pendulum');"
+                             " print(p.engine)"], capture_output=True, text=True, env=env, cwd=tmp_path)
+    assert engine.returncode == 0 and engine.stdout == "torchscript\n", engine.stderr
+    schema = subprocess.run([str(prefix / "bin" / "symx"), "train", "--schema"], capture_output=True, text=True)
+    assert schema.returncode == 0 and "learning_rate" in schema.stdout, schema.stderr
     # without the prefix's probe the host refuses to load plugins, naming it
     os.remove(prefix / "libexec" / "symx" / "symx_plugin_probe")
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, env=env, cwd=tmp_path)
