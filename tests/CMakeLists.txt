@@ -79,6 +79,7 @@ foreach(unit plugin_loader reflection rotation permutation policy model native_m
   target_compile_definitions(${unit}_test PRIVATE ${SYMX_TEST_DEFINITIONS})
   add_dependencies(${unit}_test symx_test_plugins)
 endforeach()
+target_include_directories(native_model_test PRIVATE ${PROJECT_SOURCE_DIR}/runtime/src)  # trainer_export.h
 # the statistics (rliable's estimates, paired tests): plain C++, no runtime
 symx_add_test(statistics_test SOURCES statistics_test.cc LIBS symx_statistics)
 symx_add_test(progress_line_test SOURCES progress_line_test.cc LIBS symx_common)

@@ -7,12 +7,17 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <map>
 #include <random>
 #include <string>
 #include <vector>
 
 #include "symx/runtime/model.h"
+#include "symx/runtime/model_file.h"
 #include "temp_dir.h"
+#include "trainer_export.h"  // runtime/src: the reader the native engine loads exports with
 #include "test_models.h"
 
 namespace symx {
@@ -86,6 +91,46 @@ TEST(NativeModel, AnExportForAnotherWidthGetsTheTorchScriptChecksError) {
     EXPECT_EQ(std::string(e.what()),
               path + ": model expects 15 inputs, task point_mass gives 14: use a model trained on point_mass");
   }
+}
+
+// The reader of the trainer's exports (runtime/src/trainer_export.cc) on a shipped model, and
+// on the same entries with its data.pkl changed: each change is a "no" with its reason, never
+// an exception, a crash or an allocation the file does not justify.
+TEST(NativeModel, TheExportReaderSaysNoToAnythingButTheTrainersModule) {
+  const std::string path = std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed000.pt";
+  std::ifstream in(path, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::map<std::string, std::string> entries;
+  ASSERT_EQ(TorchScriptFileProblem(path, bytes, &entries), "");
+  std::string why;
+  const auto model = ReadTrainerExport(entries, &why);
+  ASSERT_TRUE(model.has_value()) << why;
+  EXPECT_EQ(model->buffers.at("pi_w1").shape, (std::vector<int64_t>{15, 64}));
+  EXPECT_TRUE(model->normalize_obs);
+  EXPECT_EQ(model->clip_obs, 10.0);
+  const std::string pkl = entries.at("data.pkl");
+  auto expect_no = [&](const std::string& changed, const std::string& reason) {
+    std::map<std::string, std::string> e = entries;
+    e["data.pkl"] = changed;
+    std::string w;
+    EXPECT_FALSE(ReadTrainerExport(e, &w).has_value()) << reason;
+    EXPECT_THAT(w, ::testing::HasSubstr(reason));
+  };
+  // pi_w1 [15, 64] with strides (64, 1) as a [2^24, 2^24] broadcast of one element (strides 0)
+  const std::string shape("K\x00(K\x0fK@t(K@K\x01t", 14);  // offset 0, size (15, 64), stride (64, 1)
+  const std::size_t at = pkl.find(shape);
+  ASSERT_NE(at, std::string::npos);
+  std::string broadcast = pkl;
+  broadcast.replace(at, shape.size(), std::string("K\x00(J\x00\x00\x00\x01J\x00\x00\x00\x01t(K\x00K\x00t", 20));
+  expect_no(broadcast, "more elements than its storage");
+  expect_no(pkl.substr(0, pkl.size() / 2), "no STOP at its end");
+  expect_no(std::string(pkl).replace(pkl.find("SymxActorCritic"), 4, "Evil"), "not the trainer's module state");
+  std::string other_op = pkl;
+  other_op[other_op.find('}')] = 'l';  // a list opcode where the state's dict begins
+  expect_no(other_op, "opcode");
+  entries["code/__torch__.py"] += " ";
+  EXPECT_FALSE(ReadTrainerExport(entries, &why).has_value());
+  EXPECT_EQ(why, "not an export of symx's trainer (its TorchScript code is another program)");
 }
 
 TEST(NativeModel, TheEnvironmentVariableTurnsItOff) {

@@ -168,8 +168,13 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
     // that does not fit it (another program, other shapes: the width error
     // comes from the TorchScript checks) goes on to LibTorch
     std::string why;
-    if (const auto model = ReadTrainerExport(entries, &why)) {
-      impl->native = NativeActorCritic::FromExport(*model, obs_dim, act_dim, &why);
+    try {
+      if (const auto model = ReadTrainerExport(entries, &why)) {
+        impl->native = NativeActorCritic::FromExport(*model, obs_dim, act_dim, &why);
+      }
+    } catch (const std::exception& e) {  // (out of memory, say): LibTorch's checks decide instead
+      impl->native.reset();
+      why = std::string("the native engine's reader failed: ") + e.what();
     }
     impl->why_torchscript = impl->native ? "" : why;
   }

@@ -364,6 +364,10 @@ bool CopyTensor(const Ref& t, const std::map<std::string, std::string>& entries,
     out->shape.push_back(size[d]->i);
     count *= size[d]->i;
     last += (size[d]->i - 1) * stride[d]->i;
+    if (count > numel) {  // a broadcast view (stride 0) of more elements than its storage: not the trainer's
+      *why = "'" + name + "' has more elements than its storage";
+      return false;
+    }
   }
   if (last >= numel) {
     *why = "'" + name + "' reaches past its storage";
