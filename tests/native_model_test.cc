@@ -145,6 +145,15 @@ TEST(NativeModel, TheEnvironmentVariableTurnsItOff) {
   EXPECT_EQ(native->engine_reason(), "");
   EXPECT_EQ(ActorCriticModel::Load(path, 15, 6, "widowx_reach", ModelEngine::kTorchScript)->engine_reason(),
             "the caller asked for TorchScript");
+  // LibTorch on its kernels for another instruction set would not give the native engine's bits
+  ::setenv("ATEN_CPU_CAPABILITY", "default", 1);
+  const auto scalar = ActorCriticModel::Load(path, 15, 6);
+  ::setenv("ATEN_CPU_CAPABILITY", "avx2", 1);
+  const auto avx2 = ActorCriticModel::Load(path, 15, 6);
+  ::unsetenv("ATEN_CPU_CAPABILITY");
+  EXPECT_STREQ(scalar->engine(), "torchscript");
+  EXPECT_EQ(scalar->engine_reason(), "ATEN_CPU_CAPABILITY=default: LibTorch's kernels then differ from the native engine's");
+  EXPECT_STREQ(avx2->engine(), "native");
 }
 
 TEST(NativeModel, ANanObservationIsTheSameErrorAsOnTorchScript) {

@@ -159,8 +159,16 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   const std::string problem = TorchScriptFileProblem(path, bytes, &entries);
   if (!problem.empty()) Fail(path, problem);
   const char* forced = std::getenv("SYMX_MODEL_ENGINE");
+  // LibTorch told to use its kernels for another instruction set (default: a scalar tanh) gives
+  // other bits than the native engine, which repeats its AVX2 / AVX-512 kernels
+  const char* capability = std::getenv("ATEN_CPU_CAPABILITY");
+  const bool other_kernels = capability != nullptr && *capability != '\0' && std::string(capability) != "avx2" &&
+                             std::string(capability) != "avx512";
   if (forced != nullptr && std::string(forced) == "torchscript") {
     impl->why_torchscript = "SYMX_MODEL_ENGINE=torchscript";
+  } else if (other_kernels) {
+    impl->why_torchscript = std::string("ATEN_CPU_CAPABILITY=") + capability +
+                            ": LibTorch's kernels then differ from the native engine's";
   } else if (engine == ModelEngine::kTorchScript) {
     impl->why_torchscript = "the caller asked for TorchScript";
   } else {
