@@ -125,6 +125,7 @@ TEST(NativeModel, TheExportReaderSaysNoToAnythingButTheTrainersModule) {
   expect_no(broadcast, "more elements than its storage");
   expect_no(pkl.substr(0, pkl.size() / 2), "no STOP at its end");
   expect_no(std::string(pkl).replace(pkl.find("SymxActorCritic"), 4, "Evil"), "not the trainer's module state");
+  expect_no(std::string(pkl).replace(pkl.find("log_std"), 7, "log_sdd"), "the tensor 'log_sdd'");
   std::string other_op = pkl;
   other_op[other_op.find('}')] = 'l';  // a list opcode where the state's dict begins
   expect_no(other_op, "opcode");

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iterator>
 #include <memory>
 #include <utility>
 
@@ -437,6 +438,14 @@ std::optional<TrainerExport> ReadTrainerExport(const std::map<std::string, std::
     }
     const std::string& name = key->s;
     if (value->kind == Value::kTensor) {
+      // only the buffers the code declares: each copy is bounded by its storage, and their number
+      // by this list (many names on one storage would otherwise multiply the memory a file costs)
+      static const char* const kBuffers[] = {"obs_mean", "obs_var", "pi_w1", "pi_b1", "pi_w2", "pi_b2", "pi_w3",
+                                             "pi_b3", "log_std", "vf_w1", "vf_b1", "vf_w2", "vf_b2", "vf_w3", "vf_b3"};
+      if (std::find(std::begin(kBuffers), std::end(kBuffers), name) == std::end(kBuffers)) {
+        *why = "data.pkl has the tensor '" + name + "', which the trainer's module does not";
+        return std::nullopt;
+      }
       ExportedTensor t;
       if (!CopyTensor(value, entries, name, &t, why)) return std::nullopt;
       if (!out.buffers.emplace(name, std::move(t)).second) {
