@@ -13,7 +13,7 @@
 # updates the digests and says why. Each file has one digest per CPU kind it
 # was taken on (OpenBLAS chooses its kernels by CPU, and their float sums
 # differ): the AMD EPYC ones above, and those of an Intel Xeon (OpenBLAS's
-# SkylakeX kernels), taken on 2026-12-15 with main at 705292b and unchanged
+# SkylakeX kernels), taken on 2026-12-14 (evening) with main at 705292b and unchanged
 # since. Not part of ctest: another CPU may give other digests.
 #   bash scripts/check_experiments_unchanged.sh [BUILD_DIR]     (about 90 s on 2 cores)
 set -euo pipefail
