@@ -3,7 +3,6 @@
 #include <dlfcn.h>
 
 #include <atomic>
-#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -17,6 +16,7 @@
 #include "symx/common/native_kernels.h"
 #include "symx/common/paths.h"
 #include "symx/common/text_util.h"
+#include "model_errors.h"
 #include "symx/runtime/model_file.h"
 #include "torchscript_model.h"
 #include "trainer_export.h"
@@ -35,21 +35,9 @@ struct ActorCriticModel::Impl {
 
 namespace {
 
-[[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw ModelError(path + ": " + what);
-}
-
-// NaN or Inf in the output is the model's error (a plain loop: far cheaper
-// than a tensor reduction on these small outputs).
-void CheckFinite(const std::string& path, const char* name, const float* values, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(values[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
-  }
-}
-
 // an empty batch computes nothing; a negative one is a caller's bug
 void CheckRows(const std::string& path, const char* name, int64_t rows) {
-  if (rows < 0) Fail(path, std::string(name) + "() called on a batch of " + std::to_string(rows) + " rows");
+  if (rows < 0) FailModel(path, std::string(name) + "() called on a batch of " + std::to_string(rows) + " rows");
 }
 
 std::string ReadModelBytes(const std::string& path) {
@@ -57,7 +45,7 @@ std::string ReadModelBytes(const std::string& path) {
   std::ostringstream out;
   if (!in || !(out << in.rdbuf()) || in.bad()) {
     if (in && in.peek() == std::char_traits<char>::eof()) return "";
-    Fail(path, "cannot read the model file");
+    FailModel(path, "cannot read the model file");
   }
   return out.str();
 }
@@ -128,7 +116,7 @@ const TorchScriptEngine& Engine() {
 std::unique_ptr<TorchScriptModel> LoadInterpreted(const std::string& path, const std::string& bytes, int obs_dim,
                                                   int act_dim, const std::string& task) {
   const TorchScriptEngine& engine = Engine();
-  if (engine.load == nullptr) Fail(path, engine.error);
+  if (engine.load == nullptr) FailModel(path, engine.error);
   return std::unique_ptr<TorchScriptModel>(engine.load(&path, &bytes, obs_dim, act_dim, &task));
 }
 
@@ -147,7 +135,7 @@ ActorCriticModel::~ActorCriticModel() = default;
 std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path, int obs_dim,
                                                          int act_dim, const std::string& task, ModelEngine engine) {
   std::error_code ec;
-  if (!std::filesystem::is_regular_file(path, ec)) Fail(path, "model file not found");
+  if (!std::filesystem::is_regular_file(path, ec)) FailModel(path, "model file not found");
   auto impl = std::make_unique<Impl>();
   impl->path = path;
   impl->obs_dim = obs_dim;
@@ -157,7 +145,7 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
   const std::string bytes = ReadModelBytes(path);
   std::map<std::string, std::string> entries;
   const std::string problem = TorchScriptFileProblem(path, bytes, &entries);
-  if (!problem.empty()) Fail(path, problem);
+  if (!problem.empty()) FailModel(path, problem);
   const char* forced = std::getenv("SYMX_MODEL_ENGINE");
   // LibTorch told to use its kernels for another instruction set (default: a scalar tanh) gives
   // other bits than the native engine, which repeats its AVX2 / AVX-512 kernels
@@ -202,18 +190,18 @@ void ActorCriticModel::Value(const float* obs, int64_t rows, float* values) cons
   if (!impl_->native) return impl_->interpreted->Value(obs, rows, values);
   if (rows <= 0) return CheckRows(impl_->path, "value", rows);
   impl_->native->Value(obs, rows, values);
-  CheckFinite(impl_->path, "value", values, rows);
+  CheckFiniteOutputs(impl_->path, "value", values, rows);
 }
 
 void ActorCriticModel::Act(const float* obs, int64_t rows, float* actions) const {
   if (!impl_->native) return impl_->interpreted->Act(obs, rows, actions);
   if (rows <= 0) return CheckRows(impl_->path, "act", rows);
   impl_->native->Act(obs, rows, actions);
-  CheckFinite(impl_->path, "act", actions, rows * impl_->act_dim);
+  CheckFiniteOutputs(impl_->path, "act", actions, rows * impl_->act_dim);
 }
 
 void ActorCriticModel::Q(const float* obs, const float* act, int64_t rows, float* q) const {
-  if (!impl_->interpreted) Fail(impl_->path, "model has no q(obs, act) method");
+  if (!impl_->interpreted) FailModel(impl_->path, "model has no q(obs, act) method");
   impl_->interpreted->Q(obs, act, rows, q);
 }
 

@@ -2,7 +2,6 @@
 
 #include <torch/script.h>
 
-#include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <mutex>
@@ -12,14 +11,11 @@
 
 #include "symx/common/text_util.h"
 #include "symx/runtime/model.h"
+#include "model_errors.h"
 #include "symx/runtime/model_file.h"
 
 namespace symx {
 namespace {
-
-[[noreturn]] void Fail(const std::string& path, const std::string& what) {
-  throw ModelError(path + ": " + what);
-}
 
 std::string ShapeString(const at::Tensor& t) {
   std::string s = "[";
@@ -42,9 +38,9 @@ at::Tensor Call(const std::string& path, torch::jit::Method& method, const char*
   try {
     result = method(inputs);
   } catch (const std::exception& e) {
-    Fail(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + TorchMessage(e.what()));
+    FailModel(path, std::string(name) + "() failed on a batch of " + std::to_string(rows) + ": " + TorchMessage(e.what()));
   }
-  if (!result.isTensor()) Fail(path, std::string(name) + "() must return a Tensor");
+  if (!result.isTensor()) FailModel(path, std::string(name) + "() must return a Tensor");
   at::Tensor out = result.toTensor();
   const bool shape_ok = out_cols == 0 ? (out.dim() == 1 && out.size(0) == rows)
                                       : (out.dim() == 2 && out.size(0) == rows && out.size(1) == out_cols);
@@ -52,23 +48,15 @@ at::Tensor Call(const std::string& path, torch::jit::Method& method, const char*
     const std::string expected = out_cols == 0 ? "[" + std::to_string(rows) + "]"
                                                : "[" + std::to_string(rows) + ", " +
                                                      std::to_string(out_cols) + "]";
-    Fail(path, std::string(name) + "() returned shape " + ShapeString(out) + ", expected " + expected);
+    FailModel(path, std::string(name) + "() returned shape " + ShapeString(out) + ", expected " + expected);
   }
   return out.to(torch::kFloat32).contiguous();
-}
-
-// NaN or Inf in either engine's output is the model's error (a plain loop:
-// far cheaper than a tensor reduction on these small outputs).
-void CheckFinite(const std::string& path, const char* name, const float* values, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    if (!std::isfinite(values[i])) Fail(path, std::string(name) + "() returned NaN or Inf");
-  }
 }
 
 // Copies a checked TorchScript output to the caller.
 void CopyFinite(const std::string& path, const char* name, const at::Tensor& out, float* dst) {
   const float* src = out.data_ptr<float>();
-  CheckFinite(path, name, src, out.numel());
+  CheckFiniteOutputs(path, name, src, out.numel());
   std::memcpy(dst, src, out.numel() * sizeof(float));
 }
 
@@ -121,7 +109,7 @@ void CheckQSignature(const std::string& path, const torch::jit::Method& method, 
   int required = 0;
   const std::vector<std::string> names = ArgumentNames(method, &required);
   if (names.size() < 2 || required > 2) {
-    Fail(path, "q(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
+    FailModel(path, "q(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
                    " arguments; a model's q takes two, obs: Tensor[B, " + std::to_string(obs_dim) +
                    "] and act: Tensor[B, " + std::to_string(act_dim) + "] (see docs/models.md)");
   }
@@ -132,7 +120,7 @@ void CheckSignature(const std::string& path, const torch::jit::Method& method, i
   int required = 0;
   const std::vector<std::string> names = ArgumentNames(method, &required);
   if (names.empty() || required > 1) {
-    Fail(path, method.name() + "(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
+    FailModel(path, method.name() + "(" + JoinNames(names) + ") takes " + std::to_string(names.size()) +
                    " arguments; a model's value and act take one, obs: Tensor[B, " + std::to_string(obs_dim) +
                    "] (see docs/models.md)");
   }
@@ -151,7 +139,7 @@ class Interpreted final : public TorchScriptModel {
     CopyFinite(path_, "act", Call(path_, *act_, "act", obs, rows, obs_dim_, act_dim_), actions);
   }
   void Q(const float* obs, const float* act, int64_t rows, float* q) override {
-    if (!q_) Fail(path_, "model has no q(obs, act) method");
+    if (!q_) FailModel(path_, "model has no q(obs, act) method");
     c10::InferenceMode guard;
     CopyFinite(path_, "q", Call(path_, *q_, "q", obs, rows, obs_dim_, 0, act, act_dim_), q);
   }
@@ -175,14 +163,14 @@ std::unique_ptr<TorchScriptModel> Load(const std::string& path, const std::strin
     std::istringstream in(bytes);
     model->module_ = torch::jit::load(in);
   } catch (const std::exception& e) {
-    Fail(path, "not a TorchScript file (torch::jit::load: " + TorchMessage(e.what()) +
+    FailModel(path, "not a TorchScript file (torch::jit::load: " + TorchMessage(e.what()) +
                    "): export it with torch.jit.save (see models/export_example.py)");
   }
   torch::jit::Module& module = model->module_;
   module.eval();
   for (const char* name : {"value", "act"}) {
     if (!module.find_method(name)) {
-      Fail(path, std::string("TorchScript module has no method '") + name +
+      FailModel(path, std::string("TorchScript module has no method '") + name +
                      "' (a model needs value(obs) -> [B] and act(obs) -> [B, act_dim]; export them "
                      "with @torch.jit.export)");
     }
@@ -200,7 +188,7 @@ std::unique_ptr<TorchScriptModel> Load(const std::string& path, const std::strin
   auto width_error = [&](int64_t inputs) {
     std::string m = wrong_width;
     m.replace(m.find("%d"), 2, std::to_string(inputs));
-    Fail(path, m);
+    FailModel(path, m);
   };
   if (const int64_t inputs = FirstLinearInputs(module); inputs > 0 && inputs != obs_dim) width_error(inputs);
   // check shapes once, and warm up, on a dummy batch of two
