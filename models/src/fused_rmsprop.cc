@@ -37,6 +37,26 @@ inline void Element(float c, const Constants& k, bool fma, float& g, float& sq, 
   p = p + (k.neg_lr * g) / (std::sqrt(sq) + k.eps);
 }
 
+// Where row m of an [M, P] update lies in ATen's flat loop: elements before
+// `body` are in its vectorised part, the rest in its scalar tail.
+struct RowSpan {
+  float *g, *sq, *p;
+  int64_t body;
+};
+inline RowSpan Row(float* g, float* sq, float* p, int64_t m, int64_t M, int64_t P) {
+  const int64_t n = M * P, vector_end = n - n % 16;  // ATen's vectorised loop: 2 x 8 floats a step
+  const int64_t row = m * P;
+  return {g + row, sq + row, p + row, std::clamp<int64_t>(vector_end - row, 0, P)};
+}
+
+// Elements j.. of the row that the vector instructions left: as ATen's vector loop rounds them
+// up to the body's end, then as its scalar tail.
+inline void Rest(const RowSpan& r, int64_t j, int64_t P, float c, const Constants& k, bool vector_fma,
+                 bool tail_fma) {
+  for (; j < r.body; ++j) Element(c, k, vector_fma, r.g[j], r.sq[j], r.p[j]);
+  for (; j < P; ++j) Element(c, k, tail_fma, r.g[j], r.sq[j], r.p[j]);
+}
+
 // 8 elements of the vectorised loop, in AVX2
 __attribute__((target("avx2,fma"), always_inline)) inline void Eight(float* gr, float* sr, float* pr, __m256 cv,
                                                                      const Constants& k, bool vector_fma) {
@@ -54,16 +74,13 @@ __attribute__((target("avx2,fma"), always_inline)) inline void Eight(float* gr, 
 
 __attribute__((target("avx2,fma"))) void Rows(const float* norm, float* g, float* sq, float* p, int64_t M,
                                               int64_t P, const Constants& k, bool vector_fma, bool tail_fma) {
-  const int64_t n = M * P, vector_end = n - n % 16;  // ATen's vectorised loop: 2 x 8 floats a step
   for (int64_t m = 0; m < M; ++m) {
     const float c = Coefficient(norm[m], k);
     const __m256 cv = _mm256_set1_ps(c);
-    const int64_t row = m * P, body = std::clamp<int64_t>(vector_end - row, 0, P);
-    float *gr = g + row, *sr = sq + row, *pr = p + row;
+    const RowSpan r = Row(g, sq, p, m, M, P);
     int64_t j = 0;
-    for (; j + 8 <= body; j += 8) Eight(gr + j, sr + j, pr + j, cv, k, vector_fma);
-    for (; j < body; ++j) Element(c, k, vector_fma, gr[j], sr[j], pr[j]);
-    for (; j < P; ++j) Element(c, k, tail_fma, gr[j], sr[j], pr[j]);
+    for (; j + 8 <= r.body; j += 8) Eight(r.g + j, r.sq + j, r.p + j, cv, k, vector_fma);
+    Rest(r, j, P, c, k, vector_fma, tail_fma);
   }
 }
 
@@ -73,30 +90,27 @@ __attribute__((target("avx2,fma"))) void Rows(const float* norm, float* g, float
 __attribute__((target("avx512f,avx2,fma"))) void Rows512(const float* norm, float* g, float* sq, float* p, int64_t M,
                                                         int64_t P, const Constants& k, bool vector_fma,
                                                         bool tail_fma) {
-  const int64_t n = M * P, vector_end = n - n % 16;
   const __m512 alpha = _mm512_set1_ps(k.alpha), oma = _mm512_set1_ps(k.one_minus_alpha);
   const __m512 eps = _mm512_set1_ps(k.eps), neg_lr = _mm512_set1_ps(k.neg_lr);
   for (int64_t m = 0; m < M; ++m) {
     const float c = Coefficient(norm[m], k);
     const __m512 cv = _mm512_set1_ps(c);
-    const int64_t row = m * P, body = std::clamp<int64_t>(vector_end - row, 0, P);
-    float *gr = g + row, *sr = sq + row, *pr = p + row;
+    const RowSpan r = Row(g, sq, p, m, M, P);
     int64_t j = 0;
-    for (; j + 16 <= body; j += 16) {
-      const __m512 gv = _mm512_mul_ps(_mm512_loadu_ps(gr + j), cv);
-      __m512 sv = _mm512_mul_ps(_mm512_loadu_ps(sr + j), alpha);
+    for (; j + 16 <= r.body; j += 16) {
+      const __m512 gv = _mm512_mul_ps(_mm512_loadu_ps(r.g + j), cv);
+      __m512 sv = _mm512_mul_ps(_mm512_loadu_ps(r.sq + j), alpha);
       const __m512 t = _mm512_mul_ps(oma, gv);
       sv = vector_fma ? _mm512_fmadd_ps(t, gv, sv) : _mm512_add_ps(sv, _mm512_mul_ps(t, gv));
       // (maskz with every lane: _mm512_sqrt_ps's undefined pass-through draws a false GCC 12 warning)
       const __m512 root = _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), sv);
       const __m512 step = _mm512_div_ps(_mm512_mul_ps(neg_lr, gv), _mm512_add_ps(root, eps));
-      _mm512_storeu_ps(gr + j, gv);
-      _mm512_storeu_ps(sr + j, sv);
-      _mm512_storeu_ps(pr + j, _mm512_add_ps(_mm512_loadu_ps(pr + j), step));
+      _mm512_storeu_ps(r.g + j, gv);
+      _mm512_storeu_ps(r.sq + j, sv);
+      _mm512_storeu_ps(r.p + j, _mm512_add_ps(_mm512_loadu_ps(r.p + j), step));
     }
-    for (; j + 8 <= body; j += 8) Eight(gr + j, sr + j, pr + j, _mm256_set1_ps(c), k, vector_fma);
-    for (; j < body; ++j) Element(c, k, vector_fma, gr[j], sr[j], pr[j]);
-    for (; j < P; ++j) Element(c, k, tail_fma, gr[j], sr[j], pr[j]);
+    for (; j + 8 <= r.body; j += 8) Eight(r.g + j, r.sq + j, r.p + j, _mm256_set1_ps(c), k, vector_fma);
+    Rest(r, j, P, c, k, vector_fma, tail_fma);
   }
 }
 
