@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cerrno>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <set>
@@ -19,6 +20,7 @@
 #include "symx/runtime/commands.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
+#include "symx/common/cpu_isa.h"
 #include "symx/common/paths.h"
 #include "symx/common/text_util.h"
 
@@ -285,6 +287,15 @@ int main(int argc, char** argv) {
     return UsageError(e.what(), subcommand);
   }
   if (subcommand.empty()) return UsageError("a subcommand is required " + have, "");
+  // an instruction-set cap for symx's kernels (symx/common/cpu_isa.h): a typo would otherwise cap nothing
+  if (const char* isa = std::getenv("SYMX_CPU_ISA"); isa != nullptr) {
+    symx::cpu_isa::Level cap;
+    if (!symx::cpu_isa::ParseCap(isa, &cap)) {
+      std::fprintf(stderr, "symx: SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '%s'\n",
+                   symx::OneLine(isa).c_str());
+      return kUsage;
+    }
+  }
   if (*run) {
     // checked here, before the run starts: the policy list must name each policy once
     std::set<std::string> seen;

@@ -22,6 +22,9 @@ target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})  # fmt: config_schema.h
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# symx/common/cpu_isa.h alone (header-only), for parts that link nothing of common/
+add_library(symx_cpu_isa INTERFACE)
+target_include_directories(symx_cpu_isa INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 if(SYMX_WITH_MPI)  # mpi.h stays inside mpi_world.cc
   target_link_libraries(symx_common PRIVATE MPI::MPI_CXX)
   target_compile_definitions(symx_common PRIVATE SYMX_WITH_MPI)

@@ -258,3 +258,19 @@ elseif(NOT SYMX_WITH_MPI)
   set_tests_properties(mpi_missing PROPERTIES ENVIRONMENT "OMPI_COMM_WORLD_SIZE=2"
     PASS_REGULAR_EXPRESSION "^symx run: started by mpirun for 2 ranks, but this symx was built without MPI; install it \\(apt-get install libopenmpi-dev openmpi-bin\\) and rebuild")
 endif()
+
+# SYMX_CPU_ISA (symx/common/cpu_isa.h): the paths CPUs without AVX-512 or AVX2
+# take, on this one. Whole commands under each cap give the same bytes
+# (cpu_isa_test); the kernels' own suites run again under the cap that changes
+# their path, as <Suite.Test>.avx2 / .baseline.
+symx_add_test(cpu_isa_test SOURCES cpu_isa_test.cc LIBS symx_cpu_isa)
+target_compile_definitions(cpu_isa_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>" SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_include_directories(cpu_isa_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+add_dependencies(cpu_isa_test symx symx_plugin_reflection symx_plugin_rotation symx_plugin_planar_rotation
+  symx_plugin_permutation)
+foreach(suite native_training_test native_model_test a2c_trainer_test)  # the AVX2 tanh and RMSprop
+  gtest_discover_tests(${suite} TEST_SUFFIX .avx2 DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SYMX_CPU_ISA=avx2)
+endforeach()
+foreach(suite widowx_reach_test reacher_test)  # the scalar chain; mj_step for the reacher's RK4 lanes
+  gtest_discover_tests(${suite} TEST_SUFFIX .baseline DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SYMX_CPU_ISA=baseline)
+endforeach()

@@ -1,5 +1,7 @@
 #include "symx/common/native_kernels.h"
 
+#include "symx/common/cpu_isa.h"
+
 #include <dlfcn.h>
 #include <immintrin.h>
 
@@ -48,15 +50,17 @@ const Kernels& Get() {
         out.set_threads = reinterpret_cast<void (*)(int)>(Symbol(name, "libblas.so.3"));
       }
     }
-    if (__builtin_cpu_supports("avx512f")) {
+    if (cpu_isa::Avx512()) {
       out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
     }
-    if (out.tanh16 == nullptr && __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma")) {
+    if (out.tanh16 == nullptr && cpu_isa::Avx2() && __builtin_cpu_supports("fma")) {
       out.tanh8 = reinterpret_cast<Tanh8>(Symbol("Sleef_tanhf8_u10avx2", "libsleef.so.3"));
     }
     if (out.sgemm == nullptr) out.missing = "no BLAS sgemm_ (libblas.so.3) in this process";
-    if (out.tanh16 == nullptr && out.tanh8 == nullptr) {
-      out.missing = "no Sleef AVX2 or AVX-512 tanh (libsleef.so.3) in this process, or no AVX2";
+    if (!cpu_isa::Avx2()) {
+      out.missing = __builtin_cpu_supports("avx2") ? "SYMX_CPU_ISA=baseline: no AVX2 kernels" : "no AVX2 on this CPU";
+    } else if (out.tanh16 == nullptr && out.tanh8 == nullptr) {
+      out.missing = "no Sleef AVX2 or AVX-512 tanh (libsleef.so.3) in this process, or no FMA";
     }
     return out;
   }();

@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "mujoco_lanes.h"
+#include "symx/common/cpu_isa.h"
 
 // Compiled with -ffp-contract=off (envs/CMakeLists.txt): every a*b+c below must
 // round twice, as in libmujoco. The stage and function names are MuJoCo 2.2.2's
@@ -82,7 +83,7 @@ std::string Rk4Replay::Unsupported(const mjModel* m) {
 }
 
 Rk4Replay::Rk4Replay(const mjModel* m, bool allow_avx2)
-    : m_(m), avx2_(allow_avx2 && __builtin_cpu_supports("avx2")) {
+    : m_(m), avx2_(allow_avx2 && cpu_isa::Avx2()) {
   const std::string why = Unsupported(m);
   if (!why.empty()) throw std::invalid_argument("Rk4Replay: the model has " + why);
 }

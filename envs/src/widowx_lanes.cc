@@ -1,6 +1,7 @@
 #include "widowx_lanes.h"
 
 #include "mujoco_lanes.h"
+#include "symx/common/cpu_isa.h"
 
 namespace symx::widowx_lanes {
 namespace {
@@ -39,7 +40,7 @@ __attribute__((target("avx2"), flatten)) void PoseAvx2(const Chain& c, const Lan
 }  // namespace
 
 bool HasAvx2() {
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+  static const bool avx2 = cpu_isa::Avx2();
   return avx2;
 }
 

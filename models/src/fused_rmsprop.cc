@@ -2,6 +2,8 @@
 // an explicit one, so each form computes exactly what it says.
 #include "fused_rmsprop.h"
 
+#include "symx/common/cpu_isa.h"
+
 #include <ATen/ATen.h>
 #include <immintrin.h>
 
@@ -128,7 +130,7 @@ const FusedRmsprop* FusedRmsprop::ForThisLibTorch() {
   static const FusedRmsprop forms[4] = {FusedRmsprop(true, true), FusedRmsprop(false, false),
                                         FusedRmsprop(true, false), FusedRmsprop(false, true)};
   static const FusedRmsprop* form = []() -> const FusedRmsprop* {
-    if (!__builtin_cpu_supports("avx2") || !__builtin_cpu_supports("fma")) return nullptr;
+    if (!cpu_isa::Avx2() || !__builtin_cpu_supports("fma")) return nullptr;
     // 3 rows of 37: the flat tail (111 % 16 = 15 elements) starts inside the last row
     const RmspropStep step{0.5, 0.99, 1e-5, 7e-4};
     const at::Tensor g0 = ProbeValues(3, 37, 0.8f, false), sq0 = ProbeValues(3, 37, 0.01f, true);
@@ -149,7 +151,7 @@ const FusedRmsprop* FusedRmsprop::ForThisLibTorch() {
 
 void FusedRmsprop::Apply(const float* norm, float* g, float* sq, float* p, int64_t M, int64_t P,
                          const RmspropStep& s) const {
-  static const bool avx512 = __builtin_cpu_supports("avx512f");
+  static const bool avx512 = cpu_isa::Avx512();
   (avx512 ? Rows512 : Rows)(norm, g, sq, p, M, P, ToFloat(s), vector_fma_, tail_fma_);
 }
 

@@ -17,7 +17,8 @@ namespace symx::native_kernels {
 
 // Why the kernels cannot be used in this process ("" when they can): no BLAS
 // sgemm_ or no Sleef tanh (LibTorch's libblas.so.3 and libsleef.so.3, loaded
-// here if LibTorch is not), or no AVX2.
+// here if LibTorch is not), or no AVX2 (on the CPU, or under SYMX_CPU_ISA=baseline:
+// symx/common/cpu_isa.h; SYMX_CPU_ISA=avx2 keeps the AVX2 tanh on an AVX-512 CPU).
 const std::string& Missing();
 
 // The BLAS at one thread (OpenBLAS's own pool would oversubscribe symx's
