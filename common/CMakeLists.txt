@@ -17,14 +17,16 @@ add_library(symx_common STATIC
   src/share_script.cc
   src/mpi_world.cc
   src/mpi_jobs.cc
-  src/native_kernels.cc)
+  src/native_kernels.cc
+  src/machine.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})  # fmt: config_schema.h
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
-# symx/common/cpu_isa.h alone (header-only), for parts that link nothing of common/
-add_library(symx_cpu_isa INTERFACE)
-target_include_directories(symx_cpu_isa INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# common's headers alone, for parts that link nothing of common/: envs/ (cpu_isa.h is
+# header-only) and the generated build info (provenance.h names MachineInfo)
+add_library(symx_common_headers INTERFACE)
+target_include_directories(symx_common_headers INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/include)
 if(SYMX_WITH_MPI)  # mpi.h stays inside mpi_world.cc
   target_link_libraries(symx_common PRIVATE MPI::MPI_CXX)
   target_compile_definitions(symx_common PRIVATE SYMX_WITH_MPI)

@@ -33,7 +33,7 @@ set_source_files_properties(src/mujoco_rk4.cc src/widowx_lanes.cc PROPERTIES COM
 target_include_directories(symx_envs PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # PUBLIC: widowx_reach.h hands out mjModel pointers, and the tests call MuJoCo
 # through CallMujoco on corrupted copies of the model.
-target_link_libraries(symx_envs PUBLIC mujoco::mujoco PRIVATE symx_cpu_isa)
+target_link_libraries(symx_envs PUBLIC mujoco::mujoco PRIVATE symx_common_headers)
 target_compile_options(symx_envs PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_envs PROPERTIES POSITION_INDEPENDENT_CODE ON)
 

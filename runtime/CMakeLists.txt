@@ -104,6 +104,7 @@ execute_process(COMMAND ${SYMX_BUILD_INFO_COMMAND})
 add_custom_target(symx_build_info_update COMMAND ${SYMX_BUILD_INFO_COMMAND} BYPRODUCTS ${SYMX_BUILD_INFO} VERBATIM)
 add_library(symx_build_info STATIC ${SYMX_BUILD_INFO})
 target_include_directories(symx_build_info PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(symx_build_info PRIVATE symx_common_headers)  # provenance.h names MachineInfo
 target_compile_options(symx_build_info PRIVATE ${SYMX_WARNINGS})
 add_dependencies(symx_build_info symx_build_info_update)
 target_link_libraries(symx_runtime PUBLIC symx_build_info)

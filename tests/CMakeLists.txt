@@ -263,7 +263,7 @@ endif()
 # take, on this one. Whole commands under each cap give the same bytes
 # (cpu_isa_test); the kernels' own suites run again under the cap that changes
 # their path, as <Suite.Test>.avx2 / .baseline.
-symx_add_test(cpu_isa_test SOURCES cpu_isa_test.cc LIBS symx_cpu_isa)
+symx_add_test(cpu_isa_test SOURCES cpu_isa_test.cc LIBS symx_common_headers)
 target_compile_definitions(cpu_isa_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>" SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(cpu_isa_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(cpu_isa_test symx symx_plugin_reflection symx_plugin_rotation symx_plugin_planar_rotation

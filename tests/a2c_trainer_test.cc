@@ -211,6 +211,9 @@ TEST_F(A2CTest, TrainCommandWritesModelSidecarAndLogAndResumes) {
     EXPECT_THAT(json, HasSubstr("\"start\": \"fixed\""));
     EXPECT_THAT(json, HasSubstr("\"eval_success_50mm\""));
     EXPECT_THAT(json, HasSubstr("\"trainer_version\""));
+    EXPECT_THAT(json, HasSubstr("\"engine\": \"native\",\n"));  // where the last bits came from
+    EXPECT_THAT(json, HasSubstr("\"machine\": {\"cpu\": "));
+    EXPECT_THAT(json, HasSubstr(", \"blas\": \"OpenBLAS 0.3"));
     EXPECT_THAT(ReadFile(base + ".csv"), HasSubstr("episodes,steps,mean_return_last100"));
   }
   // the same seed trained by the command equals the library's model

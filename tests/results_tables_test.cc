@@ -508,6 +508,14 @@ TEST_F(ResultsTablesTest, SummaryRecordsTheRunsProvenance) {
   EXPECT_EQ(date.size(), 20u) << date;
   EXPECT_LT(std::abs(std::difftime(std::time(nullptr), timegm(&tm))), 3600.0) << date;
   EXPECT_EQ(p["cores"].as<unsigned>(), std::thread::hardware_concurrency());
+  // where the last bits come from: the CPU, symx's kernels, the BLAS and its kernels; the engines
+  const testing::ShellResult cpu = testing::RunShell("grep -m1 '^model name' /proc/cpuinfo | sed 's/^[^:]*: *//'");
+  EXPECT_EQ(p["machine"]["cpu"].as<std::string>() + "\n", cpu.output);
+  const std::string kernels = p["machine"]["kernels"].as<std::string>();
+  EXPECT_EQ(kernels, __builtin_cpu_supports("avx512f") ? "avx512" : __builtin_cpu_supports("avx2") ? "avx2" : "baseline");
+  EXPECT_THAT(p["machine"]["blas"].as<std::string>(), StartsWith("OpenBLAS 0.3"));  // scripts/setup.sh installs it
+  EXPECT_EQ(p["model_engines"]["native"].as<int>(), 3);  // the trainer's exports
+  EXPECT_EQ(p["model_engines"]["torchscript"].as<int>(), 0);
   const double wall = p["wall_seconds"].as<double>(), evaluation = p["evaluation_seconds"].as<double>();
   EXPECT_GT(evaluation, 0.0);
   EXPECT_GE(wall, evaluation);

@@ -402,6 +402,9 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
   p.git_commit = "abc";
   p.date = "2026-01-02T03:04:05Z";
   p.cores = 16;
+  p.machine = {"A \"CPU\"", "avx2", "OpenBLAS 0.3.21 Haswell"};
+  p.native_models = 2;
+  p.torchscript_models = 1;
   p.wall_seconds = 2.5;
   p.evaluation_seconds = 1.25;
   p.models = {{"/m/a \"b\".pt", "11"}, {"/m/c.pt", "22"}};
@@ -409,7 +412,11 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
   const std::string json = SummaryJson(s);
   EXPECT_THAT(json, HasSubstr("  ],\n  \"provenance\": {\n    \"symx_version\": \"9.8.7\",\n"
                               "    \"git_commit\": \"abc\",\n    \"date_utc\": \"2026-01-02T03:04:05Z\",\n"
-                              "    \"cores\": 16,\n    \"wall_seconds\": 2.5,\n    \"evaluation_seconds\": 1.25,\n"
+                              "    \"cores\": 16,\n"
+                              "    \"machine\": {\"cpu\": \"A \\\"CPU\\\"\", \"kernels\": \"avx2\", "
+                              "\"blas\": \"OpenBLAS 0.3.21 Haswell\"},\n"
+                              "    \"model_engines\": {\"native\": 2, \"torchscript\": 1},\n"
+                              "    \"wall_seconds\": 2.5,\n    \"evaluation_seconds\": 1.25,\n"
                               "    \"model_sha256\": {\n      \"/m/a \\\"b\\\".pt\": \"11\",\n      \"/m/c.pt\": \"22\"\n    },\n"
                               "    \"plugin_sha256\": {}\n  }\n}\n"));
   const YAML::Node root = YAML::Load(json);  // still one JSON object, its groups untouched

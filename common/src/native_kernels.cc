@@ -38,6 +38,7 @@ struct Kernels {
   Tanh16 tanh16 = nullptr;  // AVX-512 build of Sleef's 1-ulp tanh, where the CPU has AVX-512
   Tanh8 tanh8 = nullptr;    // else its AVX2 build (the one LibTorch 1.13 calls)
   void (*set_threads)(int) = nullptr;  // OpenBLAS's thread count, where the BLAS is OpenBLAS
+  const char* (*config)() = nullptr;   // openblas_get_config, where the BLAS is OpenBLAS
   std::string missing;
 };
 
@@ -49,6 +50,9 @@ const Kernels& Get() {
       if (out.sgemm != nullptr && out.set_threads == nullptr) {
         out.set_threads = reinterpret_cast<void (*)(int)>(Symbol(name, "libblas.so.3"));
       }
+    }
+    if (out.sgemm != nullptr) {
+      out.config = reinterpret_cast<const char* (*)()>(Symbol("openblas_get_config", "libblas.so.3"));
     }
     if (cpu_isa::Avx512()) {
       out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
@@ -107,6 +111,12 @@ void Tanh(float* x, int64_t n) {
   } else {
     Tanh256(k.tanh8, x, n);
   }
+}
+
+std::string BlasConfig() {
+  const Kernels& k = Get();
+  const char* text = k.config != nullptr ? k.config() : nullptr;
+  return text != nullptr ? std::string(text) : std::string();
 }
 
 Matrix Contiguous(float* data, int64_t rows, int64_t cols) { return Matrix{data, rows, cols, cols, 1}; }

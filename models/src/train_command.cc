@@ -137,6 +137,7 @@ void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall, const std::
   const TrainConfig& c = run.c;
   std::vector<double> eval_return;
   const std::vector<double> eval = ens.Evaluate(c.eval_episodes, &eval_return);
+  const MachineInfo machine = ThisMachine();
   for (int i = 0; i < ens.num_models(); ++i) {
     SidecarResults r;
     r.seed = ens.seed(i);
@@ -157,6 +158,9 @@ void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall, const std::
     r.eval_return = eval_return[i];
     r.ensemble_size = ens.num_models();
     r.ensemble_wall_time_s = wall;
+    r.engine = ens.engine();
+    if (!ens.engine_reason().empty()) r.engine += " (" + ens.engine_reason() + ")";
+    r.machine = machine;
     WriteFileAtomically(written.string() + ".json", SidecarJson(c, run.run_key, r));
     if (out != nullptr) out->files.emplace_back(ModelStem(r.seed) + ".json", "");
     std::string line = fmt::format("seed {:3d}: eval success {:5.1f}% (train last100 {:5.1f}%) -> {}.pt", r.seed,

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <string>
 
+#include "symx/common/machine.h"
+
 #include "train_config.h"
 
 namespace symx {
@@ -32,6 +34,8 @@ struct SidecarResults {
   double eval_success = 0.0, eval_return = 0.0;
   int ensemble_size = 0;
   double ensemble_wall_time_s = 0.0;
+  std::string engine;   // "native", or "libtorch (why)": A2CEnsemble::engine()
+  MachineInfo machine;  // where it was trained (symx/common/machine.h)
 };
 
 // The sidecar's text.

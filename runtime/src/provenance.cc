@@ -4,6 +4,7 @@
 #include <ctime>
 #include <thread>
 
+#include "symx/common/machine.h"
 #include "symx/common/sha256.h"
 #include "symx/common/text_util.h"
 
@@ -55,6 +56,7 @@ Provenance MakeProvenance(const std::vector<std::string>& model_files,
   p.git_commit = SymxGitCommit();
   p.date = UtcTimestamp();
   p.cores = std::thread::hardware_concurrency();
+  p.machine = ThisMachine();
   p.evaluation_seconds = evaluation_seconds;
   p.models = HashFiles(model_files);
   p.plugins = HashFiles(plugin_files);
@@ -69,6 +71,9 @@ std::string ProvenanceJson(const Provenance& p, const std::string& indent) {
   out += in + "\"git_commit\": " + JsonString(p.git_commit) + ",\n";
   out += in + "\"date_utc\": " + JsonString(p.date) + ",\n";
   out += in + "\"cores\": " + std::to_string(p.cores) + ",\n";
+  out += in + "\"machine\": " + MachineJson(p.machine) + ",\n";
+  out += in + "\"model_engines\": {\"native\": " + std::to_string(p.native_models) +
+         ", \"torchscript\": " + std::to_string(p.torchscript_models) + "},\n";
   out += in + "\"wall_seconds\": " + JsonNumber(p.wall_seconds) + ",\n";
   out += in + "\"evaluation_seconds\": " + JsonNumber(p.evaluation_seconds) + ",\n";
   out += in + "\"model_sha256\": " + HashesJson(p.models, in) + ",\n";

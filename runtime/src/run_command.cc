@@ -177,7 +177,7 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
 // first written to temporaries (a full disk here leaves the previous set
 // whole), then the previous summary and figures go and the new set is renamed
 // in, summary last. Prints the table; draws the figures if asked.
-void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execution& run) {
+void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execution& run, const ModelMap& models) {
   const fs::path out(config.output);
   std::vector<JobResult> results;
   for (auto& job : jobs) results.push_back(std::move(job.result));
@@ -187,6 +187,10 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
   for (const auto& r : results) model_files.push_back(r.model_file);
   for (const auto& p : config.plugins) plugin_files.push_back(p.library);
   summary.provenance = MakeProvenance(model_files, plugin_files, run.seconds);
+  for (const auto& [file, model] : models) {
+    ++(std::string(model->engine()) == "native" ? summary.provenance->native_models
+                                                : summary.provenance->torchscript_models);
+  }
   FileSet set;
   set.Add((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));
   set.Add((out / "episodes.csv").string(), EpisodesCsv(results));
@@ -284,7 +288,7 @@ int RunCommand(const std::string& config_path, const RunOptions& options) {
                     ResumeCommand(config_path, options)).c_str());
       return kExitInterrupted;
     }
-    ReportResults(config, jobs, run);
+    ReportResults(config, jobs, run, models);
     PrintInterpretedModels(models);
     return 0;
   } catch (const std::exception& e) {

@@ -47,6 +47,11 @@ inline Level Usable() {
   return usable;
 }
 
+// "avx512", "avx2" or "baseline": SYMX_CPU_ISA's spelling of a level.
+inline const char* Name(Level level) {
+  return level == Level::kAvx512 ? "avx512" : level == Level::kAvx2 ? "avx2" : "baseline";
+}
+
 inline bool Avx2() { return Usable() >= Level::kAvx2; }
 inline bool Avx512() { return Usable() >= Level::kAvx512; }
 

@@ -25,6 +25,12 @@ const std::string& Missing();
 // worker threads: 1.5x slower, measured), where it is OpenBLAS.
 void UseOneBlasThread();
 
+// The BLAS's own description of itself (OpenBLAS's openblas_get_config():
+// version, build and the kernels it picked for this CPU, e.g. "OpenBLAS 0.3.21
+// DYNAMIC_ARCH NO_AFFINITY SkylakeX MAX_THREADS=64"); "" where it has none or
+// there is no BLAS. Its kernels set the last bits of every product.
+std::string BlasConfig();
+
 // x[0..n) = tanh(x) in place, each element through Sleef's vector tanh (a
 // short tail zero-padded, as ATen's vml map does). Only when Missing() is "".
 void Tanh(float* x, int64_t n);

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "symx/common/machine.h"
+
 namespace symx {
 
 // Written into a generated source at build time (cmake/SymxBuildInfo.cmake).
@@ -21,6 +23,8 @@ struct Provenance {
   std::string version, git_commit;
   std::string date;                 // UTC, ISO 8601: 2026-12-14T02:05:09Z
   unsigned cores = 0;               // std::thread::hardware_concurrency (0: unknown)
+  MachineInfo machine;  // its part in the last bits (symx/common/machine.h)
+  int native_models = 0, torchscript_models = 0;  // the run's models by engine (set by the caller)
   double wall_seconds = 0;          // from the process's start to now
   double evaluation_seconds = 0;    // running the jobs (not those reused from jobs/)
   std::vector<FileHash> models, plugins;
