@@ -1,7 +1,5 @@
 #include "symx/common/native_kernels.h"
 
-#include "symx/common/cpu_isa.h"
-
 #include <dlfcn.h>
 #include <immintrin.h>
 
@@ -9,6 +7,8 @@
 #include <climits>
 #include <cstring>
 #include <utility>
+
+#include "symx/common/cpu_isa.h"
 
 namespace symx::native_kernels {
 namespace {

@@ -2,13 +2,13 @@
 // an explicit one, so each form computes exactly what it says.
 #include "fused_rmsprop.h"
 
-#include "symx/common/cpu_isa.h"
-
 #include <ATen/ATen.h>
 #include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
+
+#include "symx/common/cpu_isa.h"
 
 namespace symx {
 namespace {
