@@ -10,18 +10,30 @@
 # on main at 1e53c2a before tasks became a registry (docs/tasks.md), and
 # re-taken in this canonical form on b9b594d, before provenance was added. A
 # refactor of the engine must keep them; a change that means to alter results
-# updates the digests and says why. Each file has one digest per CPU kind it
-# was taken on (OpenBLAS chooses its kernels by CPU, and their float sums
-# differ): the AMD EPYC ones above, and those of an Intel Xeon (OpenBLAS's
-# SkylakeX kernels), taken on 2026-12-14 (evening) with main at 705292b and unchanged
-# since. Not part of ctest: another CPU may give other digests.
-#   bash scripts/check_experiments_unchanged.sh [BUILD_DIR]     (about 90 s on 2 cores)
+# updates the digests and says why.
+#
+# Each file has one digest per set of OpenBLAS kernels (OpenBLAS picks its
+# kernels by CPU, and their float sums differ): the third column names the
+# kernels. Haswell's (also Zen's) were taken on an AMD EPYC, SkylakeX's on an
+# Intel Xeon (2026-12-14, evening, main at 705292b); on 2026-12-15 the Xeon gave
+# the AMD EPYC's digests with OPENBLAS_CORETYPE=Haswell and =Zen, so every set
+# can be checked on one machine that has its instructions.
+#   bash scripts/check_experiments_unchanged.sh [--kernels NAME|all] [BUILD_DIR]
+# Without --kernels: the kernels OpenBLAS picks here (summary.json's
+# provenance names them). --kernels NAME: OPENBLAS_CORETYPE=NAME. --kernels all:
+# every set in the file this CPU can run. About 30 s a set on 2 cores. ctest
+# runs it with --kernels Haswell (test experiments_unchanged).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
+digests="$root/tests/data/experiment_digests.txt"
+kernels=""
+if [ "${1:-}" = --kernels ]; then
+  kernels=${2:?--kernels: expected a kernel set (e.g. Haswell, SkylakeX) or all}
+  shift 2
+fi
 build=${1:-$root/build}
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
-status=0
 # summary.json: drop "provenance", write back canonically; episodes.csv: the
 # columns up to mean_value_gap, byte for byte (the columns after it, steps,
 # first_success_step, view_share and start_*, came later: tests check them)
@@ -40,19 +52,59 @@ csv.writer(out, lineterminator="\n").writerows(row[:keep] for row in rows)
 sys.stdout.write(out.getvalue())'
   fi
 }
-for e in 1 2; do
-  "$build/bin/symx" run --no-progress --no-figures --fresh -o "$out/experiment$e" \
-    "$root/configs/experiment$e.yaml" > "$out/experiment$e.log"
-  for f in summary.json episodes.csv; do
-    # one accepted digest per CPU kind (OpenBLAS picks its kernels by CPU: float sums differ)
-    wants=$(awk -v k="experiment$e/$f" '$1 == k {print $2}' "$root/tests/data/experiment_digests.txt")
-    got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | canonical "$f" | sha256sum | cut -d' ' -f1)
-    if printf '%s\n' "$wants" | grep -qx "$got"; then
-      echo "experiment$e/$f: unchanged"
-    else
-      echo "experiment$e/$f: CHANGED (sha256 $got, expected one of: $(echo $wants))"
-      status=1
-    fi
+# whether this CPU has the instructions of a kernel set (OpenBLAS would fault otherwise)
+runs_here() {
+  case "$1" in
+    SkylakeX|Cooperlake|SapphireRapids) grep -qw avx512f /proc/cpuinfo ;;
+    *) grep -qw avx2 /proc/cpuinfo && grep -qw fma /proc/cpuinfo ;;
+  esac
+}
+status=0
+check() {  # $1: OPENBLAS_CORETYPE ("" for OpenBLAS's own choice)
+  local core=$1
+  for e in 1 2; do
+    env ${core:+OPENBLAS_CORETYPE=$core} "$build/bin/symx" run --no-progress --no-figures --fresh \
+      -o "$out/experiment$e" "$root/configs/experiment$e.yaml" > "$out/experiment$e.log"
+    # the kernels that ran: the word of OpenBLAS's config that names a set in the file
+    local config used=""
+    config=$(/usr/bin/python3 -c 'import json, sys; print(json.load(open(sys.argv[1]))["provenance"]["machine"]["blas"])' \
+      "$out/experiment$e/summary.json")
+    for name in $(awk '{print $3}' "$digests" | tr ',' ' '); do
+      if [[ " $config " == *" $name "* ]]; then used=$name; fi
+    done
+    for f in summary.json episodes.csv; do
+      local got want
+      got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | canonical "$f" | sha256sum | cut -d' ' -f1)
+      want=$(awk -v k="experiment$e/$f" -v u="$used" '$1 == k && ("," $3 ",") ~ ("," u ",") {print $2}' "$digests")
+      if [ -z "$used" ]; then
+        echo "experiment$e/$f: no digest for these kernels ($config): sha256 $got"
+        status=1
+      elif [ "$got" = "$want" ]; then
+        echo "experiment$e/$f: unchanged ($used kernels)"
+      else
+        echo "experiment$e/$f: CHANGED on $used kernels (sha256 $got, expected $want)"
+        status=1
+      fi
+    done
   done
-done
+}
+if [ "$kernels" = all ]; then
+  for set in $(awk '{print $3}' "$digests" | sort -u); do
+    core=${set%%,*}
+    if runs_here "$core"; then check "$core"; else echo "$core kernels: not on this CPU, skipped"; fi
+  done
+elif [ -n "$kernels" ]; then
+  known=$(awk '{print $3}' "$digests" | tr ',' '\n' | sort -u | tr '\n' ' ')
+  if [[ " $known " != *" $kernels "* ]]; then
+    echo "--kernels: expected all or one of: ${known% }; got '$kernels'" >&2
+    exit 2
+  fi
+  if ! runs_here "$kernels"; then
+    echo "$kernels kernels: this CPU lacks their instructions"
+    exit 77  # ctest: skipped
+  fi
+  check "$kernels"
+else
+  check ""
+fi
 exit $status

@@ -274,3 +274,13 @@ endforeach()
 foreach(suite widowx_reach_test reacher_test)  # the scalar chain; mj_step for the reacher's RK4 lanes
   gtest_discover_tests(${suite} TEST_SUFFIX .baseline DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SYMX_CPU_ISA=baseline)
 endforeach()
+
+# Experiments 1 and 2 on the 200 shipped models give their recorded digests
+# (scripts/check_experiments_unchanged.sh): on OpenBLAS's Haswell kernels,
+# which any CPU with AVX2 and FMA runs, so the check is the same on every
+# machine; skipped (77) without them. Not under the sanitizers (results, not memory).
+if(NOT SYMX_SANITIZE)
+  add_test(NAME experiments_unchanged
+    COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_experiments_unchanged.sh --kernels Haswell ${CMAKE_BINARY_DIR})
+  set_tests_properties(experiments_unchanged PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+endif()
