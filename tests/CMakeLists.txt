@@ -262,14 +262,17 @@ endif()
 # SYMX_CPU_ISA (symx/common/cpu_isa.h): the paths CPUs without AVX-512 or AVX2
 # take, on this one. Whole commands under each cap give the same bytes
 # (cpu_isa_test); the kernels' own suites run again under the cap that changes
-# their path, as <Suite.Test>.avx2 / .baseline.
+# their path, as <suite>.avx2 / <Suite.Test>.baseline.
 symx_add_test(cpu_isa_test SOURCES cpu_isa_test.cc LIBS symx_common_headers)
 target_compile_definitions(cpu_isa_test PRIVATE SYMX_BINARY="$<TARGET_FILE:symx>" SYMX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(cpu_isa_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 add_dependencies(cpu_isa_test symx symx_plugin_reflection symx_plugin_rotation symx_plugin_planar_rotation
   symx_plugin_permutation)
-foreach(suite native_training_test native_model_test a2c_trainer_test)  # the AVX2 tanh and RMSprop
-  gtest_discover_tests(${suite} TEST_SUFFIX .avx2 DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SYMX_CPU_ISA=avx2)
+# <suite>.avx2: an AVX2 CPU's numbers, symx's AVX2 tanh and RMSprop on OpenBLAS's Haswell
+# kernels (a whole binary a test: gtest_discover_tests drops all but the first of two variables)
+foreach(suite native_training_test native_model_test a2c_trainer_test)
+  add_test(NAME ${suite}.avx2 COMMAND ${suite})
+  set_tests_properties(${suite}.avx2 PROPERTIES TIMEOUT 900 ENVIRONMENT "SYMX_CPU_ISA=avx2;OPENBLAS_CORETYPE=Haswell")
 endforeach()
 foreach(suite widowx_reach_test reacher_test)  # the scalar chain; mj_step for the reacher's RK4 lanes
   gtest_discover_tests(${suite} TEST_SUFFIX .baseline DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT SYMX_CPU_ISA=baseline)
