@@ -286,4 +286,8 @@ if(NOT SYMX_SANITIZE)
   add_test(NAME experiments_unchanged
     COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_experiments_unchanged.sh --kernels Haswell ${CMAKE_BINARY_DIR})
   set_tests_properties(experiments_unchanged PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # two shipped reacher models retrained to their bytes (tests/retrain_shipped_test.sh)
+  add_test(NAME retrain_shipped
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/retrain_shipped_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(retrain_shipped PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
