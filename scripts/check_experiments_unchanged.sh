@@ -77,8 +77,15 @@ check() {  # $1: OPENBLAS_CORETYPE ("" for OpenBLAS's own choice)
       got=$(sed "s#$root#<root>#g" "$out/experiment$e/$f" | canonical "$f" | sha256sum | cut -d' ' -f1)
       want=$(awk -v k="experiment$e/$f" -v u="$used" '$1 == k && ("," $3 ",") ~ ("," u ",") {print $2}' "$digests")
       if [ -z "$used" ]; then
-        echo "experiment$e/$f: no digest for these kernels ($config): sha256 $got"
-        status=1
+        # kernels of a name the file does not know (a newer CPU's, which may share another's code)
+        local kind
+        kind=$(awk -v k="experiment$e/$f" -v d="$got" '$1 == k && $2 == d {print $3}' "$digests")
+        if [ -n "$kind" ]; then
+          echo "experiment$e/$f: unchanged (the $kind kernels' digest; OpenBLAS: $config)"
+        else
+          echo "experiment$e/$f: CHANGED or new kernels (sha256 $got; OpenBLAS: $config; no digest for them)"
+          status=1
+        fi
       elif [ "$got" = "$want" ]; then
         echo "experiment$e/$f: unchanged ($used kernels)"
       else
