@@ -290,4 +290,8 @@ if(NOT SYMX_SANITIZE)
   add_test(NAME retrain_shipped
     COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/retrain_shipped_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
   set_tests_properties(retrain_shipped PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
+  # every generated table of README.md and docs/results.md from fresh runs (tests/published_tables_test.sh)
+  add_test(NAME published_tables
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/published_tables_test.sh ${CMAKE_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(published_tables PROPERTIES TIMEOUT 900 SKIP_RETURN_CODE 77)
 endif()
