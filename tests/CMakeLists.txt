@@ -11,6 +11,7 @@ endfunction()
 
 symx_add_test(widowx_reach_test SOURCES widowx_reach_test.cc LIBS symx_envs)
 symx_add_test(text_util_test SOURCES text_util_test.cc LIBS symx_common)
+symx_add_test(machine_test SOURCES machine_test.cc LIBS symx_common)
 
 # the trainer's tests (models/) are listed in their own file
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_tests.cmake OPTIONAL)

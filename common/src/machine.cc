@@ -25,7 +25,8 @@ std::string CpuModel() {
 }  // namespace
 
 MachineInfo ThisMachine() {
-  return MachineInfo{CpuModel(), cpu_isa::Name(cpu_isa::Usable()), native_kernels::BlasConfig()};
+  static const MachineInfo machine{CpuModel(), cpu_isa::Name(cpu_isa::Usable()), native_kernels::BlasConfig()};
+  return machine;
 }
 
 std::string MachineJson(const MachineInfo& m) {

@@ -38,7 +38,9 @@ struct Kernels {
   Tanh16 tanh16 = nullptr;  // AVX-512 build of Sleef's 1-ulp tanh, where the CPU has AVX-512
   Tanh8 tanh8 = nullptr;    // else its AVX2 build (the one LibTorch 1.13 calls)
   void (*set_threads)(int) = nullptr;  // OpenBLAS's thread count, where the BLAS is OpenBLAS
-  const char* (*config)() = nullptr;   // openblas_get_config, where the BLAS is OpenBLAS
+  // openblas_get_config()'s text, read once: it writes a static buffer (strcpy, then strcat),
+  // so two threads asking at once tore it (seen in two ensembles' sidecars)
+  std::string config;
   std::string missing;
 };
 
@@ -52,7 +54,10 @@ const Kernels& Get() {
       }
     }
     if (out.sgemm != nullptr) {
-      out.config = reinterpret_cast<const char* (*)()>(Symbol("openblas_get_config", "libblas.so.3"));
+      using Config = const char* (*)();
+      if (auto config = reinterpret_cast<Config>(Symbol("openblas_get_config", "libblas.so.3"))) {
+        if (const char* text = config()) out.config = text;
+      }
     }
     if (cpu_isa::Avx512()) {
       out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
@@ -113,11 +118,7 @@ void Tanh(float* x, int64_t n) {
   }
 }
 
-std::string BlasConfig() {
-  const Kernels& k = Get();
-  const char* text = k.config != nullptr ? k.config() : nullptr;
-  return text != nullptr ? std::string(text) : std::string();
-}
+std::string BlasConfig() { return Get().config; }
 
 Matrix Contiguous(float* data, int64_t rows, int64_t cols) { return Matrix{data, rows, cols, cols, 1}; }
 

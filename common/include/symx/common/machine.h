@@ -16,6 +16,7 @@ struct MachineInfo {
   std::string blas;     // native_kernels::BlasConfig() ("" where the BLAS says nothing)
 };
 
+// Read once per process (safe from any thread: the trainer's ensembles ask side by side).
 MachineInfo ThisMachine();
 
 // {"cpu": "...", "kernels": "...", "blas": "..."} on one line

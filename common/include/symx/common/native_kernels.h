@@ -28,7 +28,8 @@ void UseOneBlasThread();
 // The BLAS's own description of itself (OpenBLAS's openblas_get_config():
 // version, build and the kernels it picked for this CPU, e.g. "OpenBLAS 0.3.21
 // DYNAMIC_ARCH NO_AFFINITY SkylakeX MAX_THREADS=64"); "" where it has none or
-// there is no BLAS. Its kernels set the last bits of every product.
+// there is no BLAS. Its kernels set the last bits of every product. Read once
+// per process; safe from any thread.
 std::string BlasConfig();
 
 // x[0..n) = tanh(x) in place, each element through Sleef's vector tanh (a
