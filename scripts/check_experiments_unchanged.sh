@@ -52,13 +52,7 @@ csv.writer(out, lineterminator="\n").writerows(row[:keep] for row in rows)
 sys.stdout.write(out.getvalue())'
   fi
 }
-# whether this CPU has the instructions of a kernel set (OpenBLAS would fault otherwise)
-runs_here() {
-  case "$1" in
-    SkylakeX|Cooperlake|SapphireRapids) grep -qw avx512f /proc/cpuinfo ;;
-    *) grep -qw avx2 /proc/cpuinfo && grep -qw fma /proc/cpuinfo ;;
-  esac
-}
+source "$root/scripts/openblas_kernels.sh"  # kernels_run_here
 status=0
 check() {  # $1: OPENBLAS_CORETYPE ("" for OpenBLAS's own choice)
   local core=$1
@@ -98,7 +92,7 @@ check() {  # $1: OPENBLAS_CORETYPE ("" for OpenBLAS's own choice)
 if [ "$kernels" = all ]; then
   for set in $(awk '{print $3}' "$digests" | sort -u); do
     core=${set%%,*}
-    if runs_here "$core"; then check "$core"; else echo "$core kernels: not on this CPU, skipped"; fi
+    if kernels_run_here "$core"; then check "$core"; else echo "$core kernels: not on this CPU, skipped"; fi
   done
 elif [ -n "$kernels" ]; then
   known=$(awk '{print $3}' "$digests" | tr ',' '\n' | sort -u | tr '\n' ' ')
@@ -106,7 +100,7 @@ elif [ -n "$kernels" ]; then
     echo "--kernels: expected all or one of: ${known% }; got '$kernels'" >&2
     exit 2
   fi
-  if ! runs_here "$kernels"; then
+  if ! kernels_run_here "$kernels"; then
     echo "$kernels kernels: this CPU lacks their instructions"
     exit 77  # ctest: skipped
   fi

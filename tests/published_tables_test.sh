@@ -9,10 +9,8 @@
 set -euo pipefail
 build=$1
 src=$2
-if ! grep -qw avx2 /proc/cpuinfo || ! grep -qw fma /proc/cpuinfo; then
-  echo "no AVX2 and FMA: OpenBLAS's Haswell kernels do not run here"
-  exit 77
-fi
+source "$src/scripts/openblas_kernels.sh"
+require_haswell_kernels
 work=$(mktemp -d /tmp/symx_tables_XXXXXX)
 trap 'rm -rf "$work"' EXIT
 run() {  # NAME CONFIG [ARGS...]
