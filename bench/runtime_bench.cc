@@ -3,7 +3,9 @@
 // with the model on its native engine (as `symx run` loads it) and forced onto
 // TorchScript, against a naive loop: one environment, one unbatched model call
 // per query. All on one thread, in the same run; the ratios are printed at the
-// end, with the critic's cost per row and its GFLOP/s at several batch sizes.
+// end, with the critic's cost per row and its GFLOP/s at several batch sizes,
+// also with `numerics: fast` (Eigen's tanh, model.h) against the exact engine,
+// and each against issue 15's limit (the multiply-adds at 50 GFLOP/s).
 // Run: build/bin/runtime_bench
 #include <benchmark/benchmark.h>
 
@@ -26,6 +28,8 @@ struct Fixture {
     model = symx::ActorCriticModel::Load(path, symx::kObsDim, symx::kActDim);
     torchscript = symx::ActorCriticModel::Load(path, symx::kObsDim, symx::kActDim, "widowx_reach",
                                                symx::ModelEngine::kTorchScript);
+    fast = symx::ActorCriticModel::Load(path, symx::kObsDim, symx::kActDim, "widowx_reach",
+                                        symx::ModelEngine::kAuto, symx::Numerics::kFast);
     std::printf("model %s: engine %s (baseline: %s)\n", path.c_str(), model->engine(), torchscript->engine());
     const std::vector<std::string> dirs = {SYMX_PLUGIN_BUILD_DIR};
     reflection = std::make_unique<symx::SymmetryTransform>(
@@ -40,7 +44,7 @@ struct Fixture {
   std::vector<std::vector<symx::Candidate>> Policies() const {
     return {{}, {{"rotate_base", {rotation.get()}}}, {{"reflect_y", {reflection.get()}}}};
   }
-  std::unique_ptr<symx::ActorCriticModel> model, torchscript;
+  std::unique_ptr<symx::ActorCriticModel> model, torchscript, fast;
   std::unique_ptr<symx::SymmetryTransform> reflection, rotation;
 };
 
@@ -68,6 +72,8 @@ void BM_Engine(benchmark::State& state) { RunJobs(state, *Get().model); }
 BENCHMARK(BM_Engine)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 void BM_EngineTorchScript(benchmark::State& state) { RunJobs(state, *Get().torchscript); }
 BENCHMARK(BM_EngineTorchScript)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+void BM_EngineFast(benchmark::State& state) { RunJobs(state, *Get().fast); }
+BENCHMARK(BM_EngineFast)->Unit(benchmark::kMillisecond)->MinTime(2.0);
 
 // The critic alone on a batch of rows: its cost per row against the
 // multiply-add count (15*64 + 64*64 + 64 = 5120 per row, 2 flops each).
@@ -92,6 +98,8 @@ void BM_CriticRows(benchmark::State& state) { CriticRows(state, *Get().model); }
 BENCHMARK(BM_CriticRows)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
 void BM_CriticRowsTorchScript(benchmark::State& state) { CriticRows(state, *Get().torchscript); }
 BENCHMARK(BM_CriticRowsTorchScript)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
+void BM_CriticRowsFast(benchmark::State& state) { CriticRows(state, *Get().fast); }
+BENCHMARK(BM_CriticRowsFast)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
 
 // Algorithm 1 as a per-step loop: V(o), V(o^m), pi(o or o^m), each a call of batch 1 on
 // TorchScript, as a LibTorch user would write it.
@@ -161,17 +169,27 @@ int main(int argc, char** argv) {
     std::printf("the paper's Experiment 1 (3M control steps) at this rate: %.1f s on one thread\n",
                 3.0e6 / engine);
   }
+  const double fast = reporter.rate["BM_EngineFast/min_time:2.000"];
+  if (engine > 0 && fast > 0) {
+    std::printf("numerics: fast vs exact: %.2fx (%.0f vs %.0f control steps/s)\n", fast / engine, fast, engine);
+  }
   if (engine > 0 && torchscript > 0) {
     std::printf("native engine vs the same model on TorchScript: %.2fx (%.0f vs %.0f control steps/s)\n",
                 engine / torchscript, engine, torchscript);
   }
-  std::printf("critic per row (%.0f flops), native vs TorchScript:\n", kCriticFlopsPerRow);
+  // issue 15's limit: the multiply-adds at a realistic 50 GFLOP/s a core for such small matrices
+  const double limit_us = kCriticFlopsPerRow / 50e9 * 1e6;
+  std::printf("critic per row (%.0f flops; the limit at 50 GFLOP/s: %.3f us), native exact | native fast | "
+              "TorchScript:\n", kCriticFlopsPerRow, limit_us);
   for (const char* rows : {"1", "100", "200", "300", "1000", "3000"}) {
     const double n = reporter.rate[std::string("BM_CriticRows/") + rows + "/min_time:0.500"];
+    const double f = reporter.rate[std::string("BM_CriticRowsFast/") + rows + "/min_time:0.500"];
     const double t = reporter.rate[std::string("BM_CriticRowsTorchScript/") + rows + "/min_time:0.500"];
-    if (n > 0 && t > 0) {
-      std::printf("  %5s rows: %.3f us/row, %.1f GFLOP/s  |  %.3f us/row, %.1f GFLOP/s\n", rows, 1e6 / n,
-                  n * kCriticFlopsPerRow / 1e9, 1e6 / t, t * kCriticFlopsPerRow / 1e9);
+    if (n > 0 && f > 0 && t > 0) {
+      std::printf("  %5s rows: %.3f us/row (%.2fx the limit), %.1f GFLOP/s  |  %.3f us/row (%.2fx), %.1f GFLOP/s"
+                  "  |  %.3f us/row, %.1f GFLOP/s\n",
+                  rows, 1e6 / n, 1e6 / n / limit_us, n * kCriticFlopsPerRow / 1e9, 1e6 / f, 1e6 / f / limit_us,
+                  f * kCriticFlopsPerRow / 1e9, 1e6 / t, t * kCriticFlopsPerRow / 1e9);
     }
   }
   return 0;

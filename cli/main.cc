@@ -139,6 +139,9 @@ int main(int argc, char** argv) {
                    ? std::string()
                    : "expected a non-negative integer, got '" + text + "'";
       });
+  run->add_option("--numerics", run_options.numerics,
+                  "the native engine's tanh (overrides numerics): exact (LibTorch's bits) or fast (Eigen's)")
+      ->check(CLI::IsMember({"exact", "fast"}));
   run->add_flag("--no-progress", no_progress, "no progress line");
   run->add_flag("--no-figures", no_figures, "do not draw figures");
 

@@ -123,6 +123,11 @@ def measure(build):
                  f"{evaluation:.2f} s evaluating, {wall:.2f} s wall, peak {peak:.0f} MB",
                  f"<= 2 s evaluating ({status(evaluation <= 2)}), <= 3 s wall ({status(wall <= 3)})",
                  "`build/bin/symx run " + " ".join(a for a in EXP1 if a != "--no-progress") + "`"))
+    evaluation, wall, peak = symx_run(build, EXP1 + ["--numerics", "fast"])
+    rows.append(("the same with `--numerics fast` (Eigen's tanh: other last digits, docs/performance.md)",
+                 f"{evaluation:.2f} s evaluating, {wall:.2f} s wall, peak {peak:.0f} MB",
+                 f"<= 2 s evaluating ({status(evaluation <= 2)}), <= 3 s wall ({status(wall <= 3)})",
+                 "the same, `--numerics fast`"))
     evaluation, wall, _ = symx_run(build, ["configs/experiment1.yaml", "--fresh", "--no-progress"])
     rows.append(("`configs/experiment1.yaml` in full (10 policies, 10M control steps)",
                  f"{evaluation:.1f} s evaluating, {wall:.1f} s wall with figures", "-",
@@ -148,12 +153,20 @@ def measure(build):
     naive = need(rt, "BM_NaiveLoop/min_time:2.000")
     row_native = need(rt, "BM_CriticRows/300/min_time:0.500")
     row_ts = need(rt, "BM_CriticRowsTorchScript/300/min_time:0.500")
+    engine_fast = need(rt, "BM_EngineFast/min_time:2.000")
+    row_fast = need(rt, "BM_CriticRowsFast/300/min_time:0.500")
     gflops = row_native * CRITIC_FLOPS_PER_ROW / 1e9
+    gflops_fast = row_fast * CRITIC_FLOPS_PER_ROW / 1e9
     rows.append(("engine (native model) vs the same model on TorchScript, one thread",
                  f"{k(engine)} vs {k(torchscript)} control steps/s: {engine / torchscript:.2f}x; critic "
                  f"{1e6 / row_native:.3f} vs {1e6 / row_ts:.3f} us/row at 300 rows ({gflops:.1f} GFLOP/s)",
                  f"per row <= 1.5x the {LIMIT_GFLOPS:.0f} GFLOP/s limit ({LIMIT_GFLOPS / gflops:.2f}x: "
                  f"{status(LIMIT_GFLOPS / gflops <= 1.5)})", "`build/bin/runtime_bench`"))
+    rows.append(("the engine with `numerics: fast` (Eigen's tanh) vs exact, one thread",
+                 f"{k(engine_fast)} vs {k(engine)} control steps/s: {engine_fast / engine:.2f}x; critic "
+                 f"{1e6 / row_fast:.3f} us/row at 300 rows ({gflops_fast:.1f} GFLOP/s)",
+                 f"per row <= 1.5x the limit ({LIMIT_GFLOPS / gflops_fast:.2f}x: "
+                 f"{status(LIMIT_GFLOPS / gflops_fast <= 1.5)})", "`build/bin/runtime_bench`"))
     rows.append(("engine vs naive loop (one env, one unbatched TorchScript call per query), one thread each",
                  f"{k(engine)} vs {k(naive)} control steps/s: {engine / naive:.1f}x",
                  f">= 10x ({status(engine / naive >= 10)})", "`build/bin/runtime_bench`"))
@@ -174,11 +187,15 @@ def measure(build):
     alone = need(tr, "BM_TrainEnsemble/models:1/native:1/min_time:2.000")
     fifty = need(tr, "BM_TrainEnsemble/models:50/native:1/min_time:2.000")
     fifty_ops = need(tr, "BM_TrainEnsemble/models:50/native:0/min_time:2.000")
+    fifty_fast = need(tr, "BM_TrainEnsemble/models:50/native:2/min_time:2.000")
     rows.append(("A2C training, 3M steps a model, one core",
                  f"{3e6 / alone:.1f} s alone, {3e6 / fifty:.1f} s per model in an ensemble of 50 (native engine, "
                  f"{fifty / fifty_ops:.2f}x LibTorch's ops, the same bits)",
                  f"<= 60 s per core ({status(3e6 / alone <= 60)}); <= 5 s per model in an ensemble "
                  f"({status(3e6 / fifty <= 5)})", "`build/bin/train_bench`"))
+    rows.append(("A2C training with `numerics: fast` (Eigen's tanh), one core",
+                 f"{3e6 / fifty_fast:.1f} s per model in an ensemble of 50 ({fifty_fast / fifty:.2f}x exact)",
+                 f"<= 5 s per model in an ensemble ({status(3e6 / fifty_fast <= 5)})", "`build/bin/train_bench`"))
 
     rb = bench(build, "reacher_bench", "--benchmark_filter=BM_ReacherBatchStep/16|BM_RawMjStep/contact_off:0")
     batched = need(rb, "BM_ReacherBatchStep/16")

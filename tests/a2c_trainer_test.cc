@@ -22,6 +22,7 @@
 
 #include "symx/envs/seeding.h"
 #include "symx/envs/widowx_reach.h"
+#include "symx/envs/widowx_task.h"
 #include "symx/models/a2c.h"
 #include "symx/models/sidecar_json.h"
 #include "symx/models/train_command.h"
@@ -235,12 +236,73 @@ TEST_F(A2CTest, TrainCommandWritesModelSidecarAndLogAndResumes) {
   EXPECT_EQ(fs::last_write_time(dir + "/out/a2c_seed000.pt"), before);
 }
 
+// numerics: fast: the ensemble's tanh is Eigen's (native_kernels::FastTanh).
+// Deterministic, other bits than exact, close to them before training, and the
+// command keeps fast models apart from exact ones (the run key) and says which
+// in the sidecar; the file then runs native, as any export.
+TEST_F(A2CTest, FastNumericsTrainsOnEigensTanhAndTheSidecarSaysSo) {
+  {
+    A2CEnsemble probe({0}, A2CHyperParams{}, WidowXReachOptions{});
+    if (std::string(probe.engine()) != "native") GTEST_SKIP() << "no native training engine: " << probe.engine_reason();
+  }
+  const auto task = std::make_shared<const WidowXReachTask>(WidowXReachOptions{});
+  A2CEnsemble exact({4}, A2CHyperParams{}, task), fast({4}, A2CHyperParams{}, task, true);
+  A2CEnsemble again({4}, A2CHyperParams{}, task, true);
+  EXPECT_TRUE(fast.fast_tanh());
+  EXPECT_FALSE(exact.fast_tanh());
+  const std::vector<float> obs = SomeObservations(64, 9);
+  const std::vector<float> ve = exact.ValueNormalized(0, obs.data(), 64), vf = fast.ValueNormalized(0, obs.data(), 64);
+  EXPECT_NE(ve, vf);
+  EXPECT_LT(MaxAbsDiff(ve, vf), 1e-5f);
+  fast.Train(200);
+  again.Train(200);
+  exact.Train(200);
+  EXPECT_EQ(fast.Parameters(0), again.Parameters(0));
+  EXPECT_NE(fast.Parameters(0), exact.Parameters(0));
+
+  const std::string dir = TempFolder("fast");
+  ::testing::internal::CaptureStdout();
+  auto [rc, err] = RunOn(dir, std::string(kGoodConfig) + "numerics: fast\n");
+  ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc, 0) << err;
+  const std::string json = ReadFile(dir + "/out/a2c_seed001.json");
+  EXPECT_THAT(json, HasSubstr("\"engine\": \"native\",\n  \"numerics\": \"fast\",\n"));
+  // the command's model is the library's fast one
+  A2CEnsemble one({1}, A2CHyperParams{}, task, true);
+  one.Train(100);
+  auto model = ActorCriticModel::Load(dir + "/out/a2c_seed001.pt", kObsDim, kActDim, "widowx_reach",
+                                      ModelEngine::kAuto, Numerics::kFast);
+  EXPECT_STREQ(model->engine(), "native");
+  std::vector<float> v(8);
+  const std::vector<float> raw = SomeObservations(8, 3);
+  model->Value(raw.data(), 8, v.data());
+  EXPECT_EQ(v, one.Value(0, raw.data(), 8));
+  // exact into the same folder is another run: all three are trained again
+  ::testing::internal::CaptureStdout();
+  auto [rc2, err2] = RunOn(dir, std::string(kGoodConfig) + "overwrite: true\n");
+  const std::string out2 = ::testing::internal::GetCapturedStdout();
+  ASSERT_EQ(rc2, 0) << err2;
+  EXPECT_THAT(out2, ::testing::Not(HasSubstr("already trained")));
+  EXPECT_THAT(ReadFile(dir + "/out/a2c_seed001.json"), HasSubstr("\"numerics\": \"exact\",\n"));
+  // where the native engine cannot run, fast is refused before any training, in one line
+  ::setenv("SYMX_TRAIN_ENGINE", "libtorch", 1);
+  const std::string refused = TempFolder("fast_refused");
+  auto [rc3, err3] = RunOn(refused, std::string(kGoodConfig) + "numerics: fast\n");
+  ::unsetenv("SYMX_TRAIN_ENGINE");
+  EXPECT_EQ(rc3, 1);
+  EXPECT_THAT(err3, HasSubstr("train.yaml:10: numerics: fast needs the native training engine, which cannot run "
+                              "here: SYMX_TRAIN_ENGINE=libtorch\n"));
+  EXPECT_FALSE(fs::exists(refused + "/out"));
+}
+
 struct BadConfig {
   std::string name, text, expected;
 };
 
 TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
   const std::vector<BadConfig> cases = {
+      {"numerics", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\nnumerics: quick\n",
+       "train.yaml:6: numerics: expected exact or fast, got quick"},
       {"unknown key", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\nstepz: 3\n",
        "stepz"},
       {"wrong type", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: many\noutput: out\n",

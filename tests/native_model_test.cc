@@ -58,6 +58,38 @@ TEST(NativeModel, AShippedTrainerExportRunsNativeWithTorchScriptsBits) {
   ExpectBothEnginesEqual(std::string(SYMX_SOURCE_DIR) + "/models/random/a2c_seed000.pt");
 }
 
+// Numerics::kFast: the native engine on Eigen's tanh (native_kernels::FastTanh),
+// within a few float ulps of the exact engine; TorchScript stays exact.
+TEST(NativeModel, FastNumericsIsCloseToLibTorchsButNotItsBits) {
+  const std::string path = std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed000.pt";
+  auto exact = ActorCriticModel::Load(path, 15, 6);
+  auto fast = ActorCriticModel::Load(path, 15, 6, "widowx_reach", ModelEngine::kAuto, Numerics::kFast);
+  ASSERT_STREQ(fast->engine(), "native");
+  EXPECT_EQ(fast->numerics(), Numerics::kFast);
+  EXPECT_EQ(exact->numerics(), Numerics::kExact);
+  const int rows = 300;
+  const std::vector<float> obs = Observations(rows, 7);
+  std::vector<float> a(rows * 6), b(rows * 6);
+  int differ = 0;
+  double worst = 0;
+  exact->Value(obs.data(), rows, a.data());
+  fast->Value(obs.data(), rows, b.data());
+  for (int i = 0; i < rows; ++i) {
+    differ += a[i] != b[i];
+    worst = std::max(worst, std::fabs(double{a[i]} - b[i]) / (1.0 + std::fabs(a[i])));
+  }
+  exact->Act(obs.data(), rows, a.data());
+  fast->Act(obs.data(), rows, b.data());
+  for (int i = 0; i < rows * 6; ++i) {
+    differ += a[i] != b[i];
+    worst = std::max(worst, std::fabs(double{a[i]} - b[i]) / (1.0 + std::fabs(a[i])));
+  }
+  EXPECT_GT(differ, rows / 2);
+  EXPECT_LT(worst, 1e-5);
+  auto script = ActorCriticModel::Load(path, 15, 6, "widowx_reach", ModelEngine::kTorchScript, Numerics::kFast);
+  EXPECT_EQ(script->numerics(), Numerics::kExact);  // LibTorch computes its own tanh
+}
+
 TEST(NativeModel, OtherWidthsAndNoNormalisationToo) {
   const std::string dir = testing::MakeTempDir();
   testing::SaveExportLikeModel(dir + "/h64.pt", 1, "tanh");

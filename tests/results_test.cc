@@ -405,6 +405,7 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
   p.machine = {"A \"CPU\"", "avx2", "OpenBLAS 0.3.21 Haswell"};
   p.native_models = 2;
   p.torchscript_models = 1;
+  p.fast_models = 2;
   p.wall_seconds = 2.5;
   p.evaluation_seconds = 1.25;
   p.models = {{"/m/a \"b\".pt", "11"}, {"/m/c.pt", "22"}};
@@ -416,6 +417,7 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
                               "    \"machine\": {\"cpu\": \"A \\\"CPU\\\"\", \"kernels\": \"avx2\", "
                               "\"blas\": \"OpenBLAS 0.3.21 Haswell\"},\n"
                               "    \"model_engines\": {\"native\": 2, \"torchscript\": 1},\n"
+                              "    \"model_numerics\": {\"exact\": 1, \"fast\": 2},\n"
                               "    \"wall_seconds\": 2.5,\n    \"evaluation_seconds\": 1.25,\n"
                               "    \"model_sha256\": {\n      \"/m/a \\\"b\\\".pt\": \"11\",\n      \"/m/c.pt\": \"22\"\n    },\n"
                               "    \"plugin_sha256\": {}\n  }\n}\n"));

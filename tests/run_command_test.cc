@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -174,6 +175,65 @@ TEST_F(RunCommandTest, RerunResumesFinishedJobs) {
   EXPECT_THAT(changed.output, Not(HasSubstr("already done")));
   const Result fresh = Symx("run --fresh " + Config("", "", 9));
   EXPECT_THAT(fresh.output, Not(HasSubstr("already done")));
+}
+
+// numerics: fast (Eigen's tanh on the native engine): two of the trainer's
+// shipped models run on it, summary.json counts them, and a job of one
+// numerics is never reused for the other.
+TEST_F(RunCommandTest, FastNumericsRunsTheTrainersModelsOnEigensTanhAndKeepsItsOwnJobs) {
+  fs::create_directories(dir_ + "/exports");
+  for (const char* seed : {"000", "001"}) {
+    fs::copy_file(std::string(SYMX_SOURCE_DIR) + "/models/exp1/a2c_seed" + seed + ".pt",
+                  dir_ + "/exports/a2c_seed" + std::string(seed) + ".pt");
+  }
+  const auto config = [&](const std::string& numerics, const std::string& output) {
+    return testing::WriteText(dir_ + "/" + numerics + ".yaml",
+                              "env: {start: fixed, episodes: 20, seed: 1}\n"
+                              "models: {exp1: exports/*.pt}\n"
+                              "plugins: [{name: reflect_y, preset: reflection}]\n"
+                              "policies: {base: {candidates: []}, reflection: {candidates: [reflect_y]}}\n"
+                              "numerics: " + numerics + "\noutput: " + output + "\nfigures: false\n");
+  };
+  const Result fast = Symx("run " + config("fast", "fast"));
+  ASSERT_EQ(fast.status, 0) << fast.output;
+  EXPECT_THAT(fast.output, Not(HasSubstr("TorchScript interpreter")));
+  EXPECT_THAT(ReadFile(dir_ + "/fast/summary.json"), HasSubstr("\"model_numerics\": {\"exact\": 0, \"fast\": 2}"));
+  EXPECT_THAT(ReadFile(dir_ + "/fast/config.resolved.yaml"), HasSubstr("numerics: fast"));
+  const Result exact = Symx("run " + config("exact", "exact"));
+  ASSERT_EQ(exact.status, 0) << exact.output;
+  EXPECT_THAT(ReadFile(dir_ + "/exact/summary.json"), HasSubstr("\"model_numerics\": {\"exact\": 2, \"fast\": 0}"));
+  // the same episodes (seeds, starts), other last digits: some return differs, and the
+  // success rates stay close (Experiment 1: none of 30,000 episodes changed its success)
+  const auto fast_rows = ParseCsv(ReadFile(dir_ + "/fast/episodes.csv"));
+  const auto exact_rows = ParseCsv(ReadFile(dir_ + "/exact/episodes.csv"));
+  ASSERT_TRUE(fast_rows && exact_rows);
+  ASSERT_EQ(fast_rows->size(), 1u + 2 * 2 * 20);
+  ASSERT_EQ(exact_rows->size(), fast_rows->size());
+  const auto& header = fast_rows->front();
+  const auto column = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t ret = column("return"), success = column("success"), seed = column("seed");
+  ASSERT_LT(success, header.size());
+  int returns_differ = 0, fast_successes = 0, exact_successes = 0;
+  for (std::size_t i = 1; i < fast_rows->size(); ++i) {
+    EXPECT_EQ((*fast_rows)[i][seed], (*exact_rows)[i][seed]);
+    returns_differ += (*fast_rows)[i][ret] != (*exact_rows)[i][ret];
+    fast_successes += (*fast_rows)[i][success] == "1";
+    exact_successes += (*exact_rows)[i][success] == "1";
+  }
+  EXPECT_GT(returns_differ, 0) << "numerics: fast computed LibTorch's bits";
+  EXPECT_LE(std::abs(fast_successes - exact_successes), 4);
+  // into the fast run's folder: exact recomputes every job, fast again reuses them
+  const Result switched = Symx("run --output " + dir_ + "/fast " + config("exact", "exact"));
+  ASSERT_EQ(switched.status, 0) << switched.output;
+  EXPECT_THAT(switched.output, Not(HasSubstr("already done")));
+  EXPECT_EQ(ReadFile(dir_ + "/fast/episodes.csv"), ReadFile(dir_ + "/exact/episodes.csv"));
+  EXPECT_THAT(Symx("run " + config("exact", "exact")).output, HasSubstr("4 already done"));
+  // a word it does not know: one line naming the key and the two it takes
+  const Result wrong = Symx("run " + config("quick", "quick"));
+  EXPECT_NE(wrong.status, 0);
+  EXPECT_THAT(wrong.output, HasSubstr("quick.yaml:5: numerics: expected exact or fast, got quick"));
 }
 
 TEST_F(RunCommandTest, InterruptKeepsFinishedJobsAndTheRerunCompletes) {

@@ -76,7 +76,10 @@ const Kernels& Get() {
   return k;
 }
 
-__attribute__((target("avx512f"))) void Tanh512(Tanh16 f, float* x, int64_t n) {
+// f over x[0..n) in vectors, a short tail zero-padded (f: Sleef's function, or a
+// functor the compiler inlines)
+template <typename F>
+__attribute__((target("avx512f"))) void Tanh512(F f, float* x, int64_t n) {
   int64_t i = 0;
   for (; i + 16 <= n; i += 16) _mm512_storeu_ps(x + i, f(_mm512_loadu_ps(x + i)));
   if (i < n) {
@@ -87,7 +90,8 @@ __attribute__((target("avx512f"))) void Tanh512(Tanh16 f, float* x, int64_t n) {
   }
 }
 
-__attribute__((target("avx2,fma"))) void Tanh256(Tanh8 f, float* x, int64_t n) {
+template <typename F>
+__attribute__((target("avx2,fma"))) void Tanh256(F f, float* x, int64_t n) {
   int64_t i = 0;
   for (; i + 8 <= n; i += 8) _mm256_storeu_ps(x + i, f(_mm256_loadu_ps(x + i)));
   if (i < n) {
@@ -97,6 +101,58 @@ __attribute__((target("avx2,fma"))) void Tanh256(Tanh8 f, float* x, int64_t n) {
     std::memcpy(x + i, tail, (n - i) * sizeof(float));
   }
 }
+
+// Eigen 3.4's tanh for float packets (Eigen/src/Core/MathFunctionsImpl.h,
+// generic_fast_tanh_float, MPL-2.0; the one Eigen's and TensorFlow's CPU
+// kernels use): a [13/6] rational function of x clamped to +-7.99881, x itself
+// below 4e-4; Eigen's FMA-build clamp and its pmadd, pmul and pdiv, operation
+// for operation. Its AVX-512 and AVX2 forms are the same operations, so they
+// give the same bits; NaN stays NaN, as in Eigen.
+struct EigenTanhCoefficients {
+  static constexpr float kClamp = 7.99881172180175781f;
+  static constexpr float kAlpha[7] = {4.89352455891786e-03f,  6.37261928875436e-04f, 1.48572235717979e-05f,
+                                      5.12229709037114e-08f,  -8.60467152213735e-11f, 2.00018790482477e-13f,
+                                      -2.76076847742355e-16f};
+  static constexpr float kBeta[4] = {4.89352518554385e-03f, 2.26843463243900e-03f, 1.18534705686654e-04f,
+                                     1.19825839466702e-06f};
+};
+
+struct EigenTanh16 {
+  __attribute__((target("avx512f"))) __m512 operator()(__m512 a) const {
+    using E = EigenTanhCoefficients;
+    // (maskz forms: GCC 12's _mm512_min_ps warns of its own undefined source)
+    const __m512 x = _mm512_maskz_max_ps(0xFFFF, _mm512_maskz_min_ps(0xFFFF, a, _mm512_set1_ps(E::kClamp)),
+                                         _mm512_set1_ps(-E::kClamp));
+    const __m512 x2 = _mm512_mul_ps(x, x);
+    __m512 p = _mm512_fmadd_ps(x2, _mm512_set1_ps(E::kAlpha[6]), _mm512_set1_ps(E::kAlpha[5]));
+    for (int i = 4; i >= 0; --i) p = _mm512_fmadd_ps(x2, p, _mm512_set1_ps(E::kAlpha[i]));
+    p = _mm512_mul_ps(x, p);
+    __m512 q = _mm512_fmadd_ps(x2, _mm512_set1_ps(E::kBeta[3]), _mm512_set1_ps(E::kBeta[2]));
+    q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(E::kBeta[1]));
+    q = _mm512_fmadd_ps(x2, q, _mm512_set1_ps(E::kBeta[0]));
+    const __mmask16 keep = _mm512_cmp_ps_mask(_mm512_abs_ps(a), _mm512_set1_ps(0.0004f), _CMP_LT_OQ) |
+                           _mm512_cmp_ps_mask(a, a, _CMP_UNORD_Q);
+    return _mm512_mask_blend_ps(keep, _mm512_div_ps(p, q), a);
+  }
+};
+
+struct EigenTanh8 {
+  __attribute__((target("avx2,fma"))) __m256 operator()(__m256 a) const {
+    using E = EigenTanhCoefficients;
+    const __m256 x = _mm256_max_ps(_mm256_min_ps(a, _mm256_set1_ps(E::kClamp)), _mm256_set1_ps(-E::kClamp));
+    const __m256 x2 = _mm256_mul_ps(x, x);
+    __m256 p = _mm256_fmadd_ps(x2, _mm256_set1_ps(E::kAlpha[6]), _mm256_set1_ps(E::kAlpha[5]));
+    for (int i = 4; i >= 0; --i) p = _mm256_fmadd_ps(x2, p, _mm256_set1_ps(E::kAlpha[i]));
+    p = _mm256_mul_ps(x, p);
+    __m256 q = _mm256_fmadd_ps(x2, _mm256_set1_ps(E::kBeta[3]), _mm256_set1_ps(E::kBeta[2]));
+    q = _mm256_fmadd_ps(x2, q, _mm256_set1_ps(E::kBeta[1]));
+    q = _mm256_fmadd_ps(x2, q, _mm256_set1_ps(E::kBeta[0]));
+    const __m256 abs = _mm256_andnot_ps(_mm256_set1_ps(-0.0f), a);
+    const __m256 keep = _mm256_or_ps(_mm256_cmp_ps(abs, _mm256_set1_ps(0.0004f), _CMP_LT_OQ),
+                                     _mm256_cmp_ps(a, a, _CMP_UNORD_Q));
+    return _mm256_blendv_ps(_mm256_div_ps(p, q), a, keep);
+  }
+};
 
 int64_t Stride(const Matrix& x, int dim) { return dim == 0 ? x.row_stride : x.col_stride; }
 int64_t Size(const Matrix& x, int dim) { return dim == 0 ? x.rows : x.cols; }
@@ -115,6 +171,14 @@ void Tanh(float* x, int64_t n) {
     Tanh512(k.tanh16, x, n);
   } else {
     Tanh256(k.tanh8, x, n);
+  }
+}
+
+void FastTanh(float* x, int64_t n) {
+  if (cpu_isa::Avx512()) {
+    Tanh512(EigenTanh16{}, x, n);
+  } else {
+    Tanh256(EigenTanh8{}, x, n);
   }
 }
 

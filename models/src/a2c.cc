@@ -24,10 +24,14 @@ void A2CEnsemble::Impl::Allocate() {
   square_avg = at::zeros({M, P}, f);
   native = NativeTrainingKernels(&why_not_native);
   if (native) why_not_native.clear();
-  pa = MakeViews(params, actor, native);
-  pc = MakeViews(params, critic, native);
-  ga = MakeViews(grads, actor, native);
-  gc = MakeViews(grads, critic, native);
+  if (fast_tanh && !native) {
+    throw std::invalid_argument("numerics: fast needs the native training engine, which cannot run here: " +
+                                why_not_native);
+  }
+  pa = MakeViews(params, actor, native, fast_tanh);
+  pc = MakeViews(params, critic, native, fast_tanh);
+  ga = MakeViews(grads, actor, native, fast_tanh);
+  gc = MakeViews(grads, critic, native, fast_tanh);
   g_log_std = grads.narrow(1, log_std, act_dim);
   const int H = hp.hidden;
   X = at::zeros({M, N, obs_dim}, f);
@@ -124,7 +128,8 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
                          const WidowXReachOptions& env_options)
     : A2CEnsemble(std::move(seeds), hp, std::make_shared<const WidowXReachTask>(env_options)) {}
 
-A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task)
+A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task,
+                         bool fast_tanh)
     : impl_(std::make_unique<Impl>()) {
   if (!task) throw std::invalid_argument("A2CEnsemble: no task");
   if (seeds.empty()) throw std::invalid_argument("A2CEnsemble: no seeds");
@@ -138,6 +143,7 @@ A2CEnsemble::A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, 
   Impl& s = *impl_;
   s.seeds = std::move(seeds);
   s.hp = hp;
+  s.fast_tanh = fast_tanh;
   s.task = std::move(task);
   const TaskSpec& spec = s.task->spec();
   s.obs_dim = spec.obs_dim;
@@ -185,6 +191,7 @@ int64_t A2CEnsemble::updates() const { return impl_->update_count; }
 int A2CEnsemble::num_parameters() const { return impl_->P; }
 const char* A2CEnsemble::engine() const { return impl_->native ? "native" : "libtorch"; }
 const std::string& A2CEnsemble::engine_reason() const { return impl_->why_not_native; }
+bool A2CEnsemble::fast_tanh() const { return impl_->fast_tanh; }
 
 const std::vector<EpisodeRecord>& A2CEnsemble::episodes(int model) const {
   impl_->CheckModel(model);
@@ -201,11 +208,11 @@ std::vector<float> A2CEnsemble::NormalizeObs(int model, const float* raw_obs, in
 namespace {
 
 // One MLP of one model on rows of normalised observations: rows x cols floats.
-std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, bool native, const float* obs,
-                               int rows, int cols) {
+std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net, bool native, bool fast_tanh,
+                               const float* obs, int rows, int cols) {
   c10::InferenceMode guard;
   at::Tensor x = at::from_blob(const_cast<float*>(obs), {1, rows, net.in}, at::kFloat);
-  at::Tensor y = Forward(MakeViews(model_row, net, native), x).contiguous();
+  at::Tensor y = Forward(MakeViews(model_row, net, native, fast_tanh), x).contiguous();
   return std::vector<float>(y.data_ptr<float>(), y.data_ptr<float>() + static_cast<size_t>(rows) * cols);
 }
 
@@ -213,12 +220,13 @@ std::vector<float> ForwardRows(const at::Tensor& model_row, const MlpLayout& net
 
 std::vector<float> A2CEnsemble::ValueNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  return ForwardRows(impl_->ModelRow(model), impl_->critic, impl_->native, obs, rows, 1);
+  return ForwardRows(impl_->ModelRow(model), impl_->critic, impl_->native, impl_->fast_tanh, obs, rows, 1);
 }
 
 std::vector<float> A2CEnsemble::ActMeanNormalized(int model, const float* obs, int rows) const {
   impl_->CheckModel(model);
-  return ForwardRows(impl_->ModelRow(model), impl_->actor, impl_->native, obs, rows, impl_->act_dim);
+  return ForwardRows(impl_->ModelRow(model), impl_->actor, impl_->native, impl_->fast_tanh, obs, rows,
+                     impl_->act_dim);
 }
 
 std::vector<float> A2CEnsemble::Value(int model, const float* raw_obs, int rows) const {

@@ -37,6 +37,7 @@ struct A2CEnsemble::Impl {
   MlpLayout actor, critic;
   int log_std = 0;  // offset of log_std (act_dim numbers)
   bool native = false;  // batched_mlp's native kernels (same bits as LibTorch's ops)
+  bool fast_tanh = false;  // Eigen's tanh on them (numerics: fast)
   std::string why_not_native;  // NativeTrainingKernels' reason when native is false
 
   at::Tensor params, grads, square_avg;  // [M, P]

@@ -73,21 +73,29 @@ void FillBias(bool native, const at::Tensor& bias, at::Tensor& out) {
 }
 
 // tanh_ in place: each model's block of rows is contiguous in the rollout's
-// buffers; Sleef's tanh is elementwise, so the blocking does not change a bit
-void TanhInPlace(bool native, at::Tensor& t) {
-  if (!native || t.stride(2) != 1 || t.stride(1) != t.size(2)) {
+// buffers; Sleef's tanh (and Eigen's) is elementwise, so the blocking does not change a bit
+void TanhInPlace(bool native, bool fast, at::Tensor& t) {
+  const bool blocks = t.stride(2) == 1 && t.stride(1) == t.size(2);
+  if (!native || (!blocks && !fast)) {
     t.tanh_();
     return;
   }
-  for (int64_t k = 0; k < t.size(0); ++k) nk::Tanh(t.data_ptr<float>() + k * t.stride(0), t.size(1) * t.size(2));
+  if (!blocks) {  // (no caller has one: the rollout's buffers and Forward's are contiguous)
+    at::Tensor c = t.contiguous();
+    TanhInPlace(native, fast, c);
+    t.copy_(c);
+    return;
+  }
+  const auto tanh = fast ? nk::FastTanh : nk::Tanh;
+  for (int64_t k = 0; k < t.size(0); ++k) tanh(t.data_ptr<float>() + k * t.stride(0), t.size(1) * t.size(2));
 }
 
 // one layer: out = bias + x @ w, then tanh where `activate`
-void Layer(bool native, const at::Tensor& x, const at::Tensor& w, const at::Tensor& b, bool activate,
+void Layer(const MlpViews& n, const at::Tensor& x, const at::Tensor& w, const at::Tensor& b, bool activate,
            at::Tensor& out) {
-  FillBias(native, b, out);
-  Product(native, x, w, 1.0f, out);
-  if (activate) TanhInPlace(native, out);
+  FillBias(n.native, b, out);
+  Product(n.native, x, w, 1.0f, out);
+  if (activate) TanhInPlace(n.native, n.fast_tanh, out);
 }
 
 at::Tensor MatrixView(const at::Tensor& flat, int offset, int rows, int cols) {
@@ -156,9 +164,10 @@ bool NativeTrainingKernels(std::string* why) {
   return agrees;
 }
 
-MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native) {
+MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native, bool fast_tanh) {
   MlpViews v;
   v.native = native;
+  v.fast_tanh = native && fast_tanh;
   v.w1 = MatrixView(flat, l.w1, l.in, l.hidden);
   v.b1 = MatrixView(flat, l.b1, 1, l.hidden);
   v.w2 = MatrixView(flat, l.w2, l.hidden, l.hidden);
@@ -169,9 +178,9 @@ MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native) {
 }
 
 void ForwardInto(const MlpViews& n, const at::Tensor& x, at::Tensor& h1, at::Tensor& h2, at::Tensor& y) {
-  Layer(n.native, x, n.w1, n.b1, true, h1);
-  Layer(n.native, h1, n.w2, n.b2, true, h2);
-  Layer(n.native, h2, n.w3, n.b3, false, y);
+  Layer(n, x, n.w1, n.b1, true, h1);
+  Layer(n, h1, n.w2, n.b2, true, h2);
+  Layer(n, h2, n.w3, n.b3, false, y);
 }
 
 at::Tensor Forward(const MlpViews& n, const at::Tensor& x) {

@@ -38,13 +38,15 @@ struct MlpLayout {
 
 // Views of one network's layers in a [K, P] tensor: w [K, in, out], b [K, 1, out];
 // `native`: run the products and tanh on the native kernels where ATen would
-// call the same ones.
+// call the same ones; `fast_tanh` (only with native): Eigen's tanh instead
+// (numerics: fast, native_kernels::FastTanh), other bits than LibTorch's.
 struct MlpViews {
   at::Tensor w1, b1, w2, b2, w3, b3;
   bool native = false;
+  bool fast_tanh = false;
 };
 
-MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native);
+MlpViews MakeViews(const at::Tensor& flat, const MlpLayout& l, bool native, bool fast_tanh = false);
 
 // Whether the native kernels can run in this process and are not turned off
 // by SYMX_TRAIN_ENGINE=libtorch; else why not (in *why).

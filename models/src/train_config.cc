@@ -9,6 +9,7 @@
 #include "symx/common/paths.h"
 #include "symx/runtime/task_config.h"
 #include "symx/common/yaml_reader.h"
+#include "batched_mlp.h"
 #include "hyperparameters.h"
 #include "train_schema.h"
 
@@ -116,6 +117,12 @@ TrainConfig ParseConfig(const std::string& path) {
   c.output = ParseOutput(map.Child("output"), path);
   if (auto hv = map.Find("hyperparameters")) ParseHyperparameters(*hv, c.hp);
   CheckEnsembleSlots(map, c);
+  // Eigen's tanh is a native kernel: without them (no AVX2, SYMX_TRAIN_ENGINE=libtorch) say so
+  // before any model is trained, rather than train exact models under a fast config
+  std::string why;
+  if (c.numerics == "fast" && !NativeTrainingKernels(&why)) {
+    map.Child("numerics").Fail("fast needs the native training engine, which cannot run here: " + why);
+  }
   return c;
 }
 

@@ -23,6 +23,7 @@ struct TrainConfig {
   bool figures = true;  // learning_curves.png from the logs (needs log)
   int eval_episodes = 100;
   bool overwrite = false;
+  std::string numerics = "exact";  // the tanh of the native kernels: "exact" (LibTorch's) or "fast" (Eigen's)
   A2CHyperParams hp;
 };
 

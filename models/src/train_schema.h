@@ -24,6 +24,8 @@ void VisitTrainFields(Archive& a, TrainConfig& c) {
   a.Field("overwrite", c.overwrite, AnyValue(), "replace finished models of the same run key");
   a.Field("eval_episodes", c.eval_episodes, Within<int>(0, 100000, "a number of evaluation episodes >= 0"),
           "episodes of the final deterministic evaluation (the sidecar's numbers)");
+  a.Field("numerics", c.numerics, OneOf({"exact", "fast"}, "exact or fast"),
+          "the tanh: LibTorch's bits, or Eigen's (<= 5 ulp off; needs the native engine; docs/performance.md)");
 }
 
 }  // namespace symx

@@ -77,8 +77,9 @@ std::string RunKey(const TrainConfig& c, int64_t steps) {
     task_key = "task=" + task.spec().name;
     for (const auto& [k, v] : task.Options()) task_key += "," + k + "=" + v;
   }
-  const std::string key = fmt::format("{}|{}|{}|{}|{}", kTrainerVersion, task_key, steps, c.eval_episodes,
-                                      HyperJson(c));
+  std::string key = fmt::format("{}|{}|{}|{}|{}", kTrainerVersion, task_key, steps, c.eval_episodes,
+                                HyperJson(c));
+  if (c.numerics == "fast") key += "|numerics=fast";  // exact adds nothing: earlier models keep their key
   return Fnv1aHex(key);
 }
 
@@ -102,13 +103,15 @@ std::string SidecarJson(const TrainConfig& c, const std::string& run_key, const 
       "  \"eval_episodes\": {},\n  \"eval_success_50mm\": {:.4f},\n  \"eval_mean_return\": {:.4f},\n"
       "  \"eval_policy\": \"deterministic (policy mean, clipped to the action bounds); episodes from index {} of the seed's training stream, never trained on\",\n"
       "  \"hyperparameters\": {},\n  \"trainer\": \"{}\",\n  \"trainer_version\": \"{}\",\n"
-      "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"engine\": {},\n  \"machine\": {},\n"
+      "  \"ensemble_size\": {},\n  \"ensemble_wall_time_s\": {:.2f},\n  \"engine\": {},\n  \"numerics\": {},\n"
+      "  \"machine\": {},\n"
       "  \"config\": {},\n"
       "  \"run_key\": {}\n}}\n",
       ModelStem(r.seed), spec.obs_dim, spec.act_dim, r.seed, spec.name, TaskOptionsJson(*c.task), r.steps,
       r.episodes, r.train_success, r.train_return, c.eval_episodes, r.eval_success, r.eval_return,
       A2CEnsemble::kEvalEpisodeBase, HyperJson(c), "symx_train (LibTorch A2C, batched ensemble)",
-      kTrainerVersion, r.ensemble_size, r.ensemble_wall_time_s, JsonString(r.engine), MachineJson(r.machine),
+      kTrainerVersion, r.ensemble_size, r.ensemble_wall_time_s, JsonString(r.engine), JsonString(c.numerics),
+      MachineJson(r.machine),
       JsonString(ConfigForSidecar(c)),
       JsonString(run_key));
 }

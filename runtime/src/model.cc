@@ -133,7 +133,8 @@ ActorCriticModel::ActorCriticModel(std::unique_ptr<Impl> impl) : impl_(std::move
 ActorCriticModel::~ActorCriticModel() = default;
 
 std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path, int obs_dim,
-                                                         int act_dim, const std::string& task, ModelEngine engine) {
+                                                         int act_dim, const std::string& task, ModelEngine engine,
+                                                         Numerics numerics) {
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) FailModel(path, "model file not found");
   auto impl = std::make_unique<Impl>();
@@ -166,7 +167,8 @@ std::unique_ptr<ActorCriticModel> ActorCriticModel::Load(const std::string& path
     std::string why;
     try {
       if (const auto model = ReadTrainerExport(entries, &why)) {
-        impl->native = NativeActorCritic::FromExport(*model, obs_dim, act_dim, &why);
+        impl->native =
+            NativeActorCritic::FromExport(*model, obs_dim, act_dim, numerics == Numerics::kFast, &why);
       }
     } catch (const std::exception& e) {  // (out of memory, say): LibTorch's checks decide instead
       impl->native.reset();
@@ -208,6 +210,17 @@ void ActorCriticModel::Q(const float* obs, const float* act, int64_t rows, float
 bool ActorCriticModel::has_q() const { return impl_->interpreted && impl_->interpreted->has_q(); }
 const char* ActorCriticModel::engine() const { return impl_->native ? "native" : "torchscript"; }
 const std::string& ActorCriticModel::engine_reason() const { return impl_->why_torchscript; }
+Numerics ActorCriticModel::numerics() const {
+  return impl_->native && impl_->native->fast_tanh() ? Numerics::kFast : Numerics::kExact;
+}
+
+const char* NumericsName(Numerics numerics) { return numerics == Numerics::kFast ? "fast" : "exact"; }
+
+bool ParseNumerics(const std::string& text, Numerics* numerics) {
+  if (text != "exact" && text != "fast") return false;
+  *numerics = text == "fast" ? Numerics::kFast : Numerics::kExact;
+  return true;
+}
 
 const std::string& ActorCriticModel::path() const { return impl_->path; }
 int ActorCriticModel::obs_dim() const { return impl_->obs_dim; }

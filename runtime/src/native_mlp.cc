@@ -62,13 +62,14 @@ bool Stack(const TrainerExport& m, const std::string& p, int in, int out, Native
 }  // namespace
 
 std::unique_ptr<NativeActorCritic> NativeActorCritic::FromExport(const TrainerExport& m, int obs_dim, int act_dim,
-                                                                 std::string* why) {
+                                                                 bool fast_tanh, std::string* why) {
   if (!native_kernels::Missing().empty()) {
     *why = native_kernels::Missing();
     return nullptr;
   }
   std::unique_ptr<NativeActorCritic> n(new NativeActorCritic());
   n->obs_dim_ = obs_dim;
+  n->fast_tanh_ = fast_tanh;
   std::vector<double> var;
   if (!Buffer(m, "obs_mean", {obs_dim}, &n->mean_, why) || !Buffer(m, "obs_var", {obs_dim}, &var, why) ||
       !Stack(m, "pi", obs_dim, act_dim, &n->actor_, why) || !Stack(m, "vf", obs_dim, 1, &n->critic_, why)) {
@@ -113,10 +114,11 @@ void NativeActorCritic::Forward(const NativeLayerStack& net, const float* obs, i
       throw std::logic_error("native MLP: a layer beyond BLAS's int sizes");
     }
   };
+  const auto tanh = fast_tanh_ ? nk::FastTanh : nk::Tanh;
   layer(nk::Contiguous(x.data(), rows, obs_dim_), net.w1, net.b1, h1.data());
-  nk::Tanh(h1.data(), static_cast<int64_t>(h1.size()));
+  tanh(h1.data(), static_cast<int64_t>(h1.size()));
   layer(nk::Contiguous(h1.data(), rows, net.hidden), net.w2, net.b2, h2.data());
-  nk::Tanh(h2.data(), static_cast<int64_t>(h2.size()));
+  tanh(h2.data(), static_cast<int64_t>(h2.size()));
   layer(nk::Contiguous(h2.data(), rows, net.hidden), net.w3, net.b3, out);
 }
 

@@ -32,14 +32,16 @@ class NativeActorCritic {
  public:
   // The native form of a trainer's export, or null (with the reason in *why)
   // when its shapes do not fit obs_dim inputs and act_dim actions, or the
-  // BLAS or Sleef entry points LibTorch uses cannot be found.
+  // BLAS or Sleef entry points LibTorch uses cannot be found. fast_tanh:
+  // Eigen's tanh instead of LibTorch's (native_kernels::FastTanh; other bits).
   static std::unique_ptr<NativeActorCritic> FromExport(const TrainerExport& model, int obs_dim, int act_dim,
-                                                       std::string* why);
+                                                       bool fast_tanh, std::string* why);
 
   // rows x obs_dim in; values[rows] or actions[rows x act_dim] out. Thread-safe
   // (scratch memory is per thread). No NaN check: the caller makes it.
   void Value(const float* obs, int64_t rows, float* values) const;
   void Act(const float* obs, int64_t rows, float* actions) const;
+  bool fast_tanh() const { return fast_tanh_; }
 
  private:
   NativeActorCritic() = default;
@@ -47,6 +49,7 @@ class NativeActorCritic {
 
   int obs_dim_ = 0;
   bool normalize_ = false;
+  bool fast_tanh_ = false;
   double clip_ = 0;
   std::vector<double> mean_, scale_;  // scale = sqrt(var + epsilon), as the module computes it
   NativeLayerStack actor_, critic_;

@@ -74,6 +74,9 @@ std::string ProvenanceJson(const Provenance& p, const std::string& indent) {
   out += in + "\"machine\": " + MachineJson(p.machine) + ",\n";
   out += in + "\"model_engines\": {\"native\": " + std::to_string(p.native_models) +
          ", \"torchscript\": " + std::to_string(p.torchscript_models) + "},\n";
+  out += in + "\"model_numerics\": {\"exact\": " +
+         std::to_string(p.native_models + p.torchscript_models - p.fast_models) +
+         ", \"fast\": " + std::to_string(p.fast_models) + "},\n";
   out += in + "\"wall_seconds\": " + JsonNumber(p.wall_seconds) + ",\n";
   out += in + "\"evaluation_seconds\": " + JsonNumber(p.evaluation_seconds) + ",\n";
   out += in + "\"model_sha256\": " + HashesJson(p.models, in) + ",\n";

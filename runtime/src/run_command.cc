@@ -190,6 +190,7 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
   for (const auto& [file, model] : models) {
     ++(std::string(model->engine()) == "native" ? summary.provenance->native_models
                                                 : summary.provenance->torchscript_models);
+    if (model->numerics() == Numerics::kFast) ++summary.provenance->fast_models;
   }
   FileSet set;
   set.Add((out / "config.resolved.yaml").string(), ResolvedConfigYaml(config));

@@ -38,7 +38,7 @@ class FileHashes {
 // would, or the job file format does.
 constexpr const char* kResultsVersion = "symx-results-4";
 std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, const SymmetrySet& set,
-                        const std::string& model_file, FileHashes& hashes) {
+                        const ActorCriticModel& model, const std::string& model_file, FileHashes& hashes) {
   EnvConfig env = config.env;
   env.batch = env.batch > 0 ? std::min(env.batch, env.episodes) : env.episodes;  // as evaluated
   std::string text = std::string(kResultsVersion) + "|task=" + env.task->spec().name;
@@ -47,6 +47,9 @@ std::string Fingerprint(const RunConfig& config, const PolicyConfig& policy, con
   VisitEnvFields(fields, env);
   text += "|steps=" + std::to_string(env.task->spec().episode_steps) + fields.text +
           "|choose=" + ChooseModeName(policy.mode);
+  // what the model computes, not what was asked (a TorchScript model stays exact); exact
+  // adds nothing, so the jobs of runs before `numerics` existed are reused
+  if (model.numerics() == Numerics::kFast) text += "|numerics=fast";
   for (const auto& chain : policy.candidates) {
     text += "|[";
     for (const auto& name : chain) {
@@ -74,6 +77,8 @@ ModelMap LoadModels(const RunConfig& config) {
       if (index_of.emplace(file, files.size()).second) files.push_back(file);
     }
   }
+  Numerics numerics = Numerics::kExact;
+  ParseNumerics(config.numerics, &numerics);  // checked when read
   std::vector<std::unique_ptr<ActorCriticModel>> loaded(files.size());
   std::vector<std::exception_ptr> failed(files.size());
   std::atomic<std::size_t> next{0}, first_failure{files.size()};
@@ -81,7 +86,8 @@ ModelMap LoadModels(const RunConfig& config) {
   auto load = [&](int) {
     for (std::size_t i = next.fetch_add(1); i < files.size() && i < first_failure.load(); i = next.fetch_add(1)) {
       try {
-        loaded[i] = ActorCriticModel::Load(files[i], spec.obs_dim, spec.act_dim);
+        loaded[i] = ActorCriticModel::Load(files[i], spec.obs_dim, spec.act_dim, spec.name, ModelEngine::kAuto,
+                                           numerics);
       } catch (...) {
         failed[i] = std::current_exception();
         for (std::size_t f = first_failure.load(); i < f && !first_failure.compare_exchange_weak(f, i);) {
@@ -137,7 +143,7 @@ std::vector<Job> PlanJobs(const RunConfig& config, const SymmetrySet& symmetries
         for (const auto& c : symmetries.CandidatesOf(policy)) job.result.candidate_labels.push_back(c.label);
         job.model = models.at(file).get();
         job.policy = &policy;
-        job.fingerprint = Fingerprint(config, policy, symmetries, file, hashes);
+        job.fingerprint = Fingerprint(config, policy, symmetries, *job.model, file, hashes);
         job.file = (fs::path(jobs_dir) / JobFileName(job.result)).string();
         if (!fresh) {
           auto previous = ReadJobCsv(job.file, job.fingerprint, spec.metrics, job.result.start_names);
@@ -162,6 +168,13 @@ void ApplyRunOptions(const RunOptions& options, RunConfig& config) {
   if (options.threads > 0) config.threads = options.threads;
   if (!options.figures) config.figures = false;
   if (options.has_seed) config.env.seed = options.seed;
+  if (!options.numerics.empty()) {
+    Numerics parsed;
+    if (!ParseNumerics(options.numerics, &parsed)) {
+      throw ConfigError("--numerics " + options.numerics + ": expected exact or fast");
+    }
+    config.numerics = options.numerics;
+  }
   if (options.episodes > 0) {
     config.env.episodes = options.episodes;
     if (config.env.batch == 0 && options.episodes > kMaxBatch) {

@@ -42,6 +42,8 @@ void VisitRunFields(Archive& a, RunConfig& c) {
   a.Field("threads", c.threads, Within<int>(1, kMaxThreads, "1 to 256 worker threads"),
           "worker threads (jobs = model x policy), like -j");
   a.Field("figures", c.figures, AnyValue(), "draw fig2..fig5 PNGs with matplotlib after the run");
+  a.Field("numerics", c.numerics, OneOf({"exact", "fast"}, "exact or fast"),
+          "the native engine's tanh: LibTorch's bits, or Eigen's (<= 5 ulp off, ~2x faster; docs/performance.md)");
 }
 
 }  // namespace symx

@@ -45,6 +45,18 @@ struct Between {
   const char* expected;
   bool Accepts(const T& x) const { return x > low && x < high; }
 };
+// one of a few words (a string field): "exact or fast"
+struct OneOf {
+  OneOf(std::vector<std::string> words, const char* text) : accepted(std::move(words)), expected(text) {}
+  std::vector<std::string> accepted;
+  const char* expected;
+  bool Accepts(const std::string& x) const {
+    for (const auto& w : accepted) {
+      if (x == w) return true;
+    }
+    return false;
+  }
+};
 // any value of the field's type (bool, a seed); `expected` words it for docs
 struct AnyValue {
   const char* expected = nullptr;

@@ -36,6 +36,12 @@ std::string BlasConfig();
 // short tail zero-padded, as ATen's vml map does). Only when Missing() is "".
 void Tanh(float* x, int64_t n);
 
+// x[0..n) = tanh(x) in place with Eigen 3.4's vectorised tanh (numerics:
+// fast, docs/performance.md): a rational function, at most 5 ulp (2.9e-7
+// relative) from tanh over all floats, and 5.6x faster than Sleef's. The same
+// bits in its AVX-512 and AVX2 forms. Only when Missing() is "".
+void FastTanh(float* x, int64_t n);
+
 // A strided matrix as an ATen 2-d view sees it: element (i, j) at
 // data[i * row_stride + j * col_stride].
 struct Matrix {

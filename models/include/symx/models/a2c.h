@@ -53,7 +53,11 @@ class A2CEnsemble {
   // noise and the training episodes (ResetTraining(env, seed, episode): never
   // the episodes that symx run evaluates on). Throws std::invalid_argument
   // for sizes < 1 or max_grad_norm <= 0.
-  A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task);
+  // fast_tanh: the networks' tanh is Eigen's (a training config's `numerics:
+  // fast`, docs/performance.md): other bits than LibTorch's, and only on the
+  // native engine (std::invalid_argument naming why it cannot run).
+  A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp, std::shared_ptr<const Task> task,
+              bool fast_tanh = false);
   // widowx_reach with these options
   A2CEnsemble(std::vector<uint64_t> seeds, const A2CHyperParams& hp,
               const WidowXReachOptions& env_options);
@@ -80,6 +84,7 @@ class A2CEnsemble {
   const char* engine() const;
   // Why the "libtorch" engine runs (e.g. "SYMX_TRAIN_ENGINE=libtorch"); empty on "native".
   const std::string& engine_reason() const;
+  bool fast_tanh() const;  // as constructed
 
   // Finished training episodes of a model, in order.
   const std::vector<EpisodeRecord>& episodes(int model) const;

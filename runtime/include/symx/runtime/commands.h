@@ -22,6 +22,7 @@ struct RunOptions {
   bool has_seed = false;  // seed overrides env.seed
   uint64_t seed = 0;
   bool single_process = false;  // never MPI, even under mpirun (the Python module's symx.run)
+  std::string numerics;   // overrides the config's numerics ("": keep; else "exact" or "fast")
 };
 
 int RunCommand(const std::string& config_path, const RunOptions& options);

@@ -26,6 +26,17 @@ class ModelError : public std::runtime_error {
 // environment variable SYMX_MODEL_ENGINE=torchscript turns that off.
 enum class ModelEngine { kAuto, kTorchScript };
 
+// The tanh the native engine computes (a run config's `numerics`,
+// docs/performance.md): kExact is LibTorch's own (Sleef's 1-ulp tanh), so the
+// two engines give the same bits; kFast is Eigen 3.4's vectorised tanh, at most
+// 5 ulp (2.9e-7 relative) off, which makes a critic row about twice as fast but
+// other bits than LibTorch's. A model on TorchScript computes LibTorch's tanh
+// whatever is asked.
+enum class Numerics { kExact, kFast };
+const char* NumericsName(Numerics numerics);  // "exact" or "fast"
+// false for any text but "exact" and "fast"
+bool ParseNumerics(const std::string& text, Numerics* numerics);
+
 class ActorCriticModel {
  public:
   // Loads and checks the file once: it exists, is a well-formed TorchScript
@@ -35,7 +46,8 @@ class ActorCriticModel {
   // one line, without LibTorch's backtraces.
   static std::unique_ptr<ActorCriticModel> Load(const std::string& path, int obs_dim, int act_dim,
                                                 const std::string& task = "widowx_reach",
-                                                ModelEngine engine = ModelEngine::kAuto);
+                                                ModelEngine engine = ModelEngine::kAuto,
+                                                Numerics numerics = Numerics::kExact);
   ~ActorCriticModel();
 
   // obs: rows x obs_dim row-major. Throws ModelError if the output is NaN/Inf.
@@ -49,6 +61,8 @@ class ActorCriticModel {
   // Why TorchScript computes them (one line, e.g. "SYMX_MODEL_ENGINE=torchscript"
   // or the buffer the native engine did not find); empty on "native".
   const std::string& engine_reason() const;
+  // what Value and Act compute: kFast only on the native engine, and only where asked
+  Numerics numerics() const;
 
   const std::string& path() const;
   int obs_dim() const;

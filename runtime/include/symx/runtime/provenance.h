@@ -25,6 +25,7 @@ struct Provenance {
   unsigned cores = 0;               // std::thread::hardware_concurrency (0: unknown)
   MachineInfo machine;  // its part in the last bits (symx/common/machine.h)
   int native_models = 0, torchscript_models = 0;  // the run's models by engine (set by the caller)
+  int fast_models = 0;  // of them, those on Eigen's tanh (numerics: fast; model.h): the others are exact
   double wall_seconds = 0;          // from the process's start to now
   double evaluation_seconds = 0;    // running the jobs (not those reused from jobs/)
   std::vector<FileHash> models, plugins;

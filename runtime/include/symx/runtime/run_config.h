@@ -60,6 +60,7 @@ struct RunConfig {
   std::string output;      // results folder (absolute)
   int threads = 2;
   bool figures = true;     // draw PNG figures after the run (needs python3-matplotlib)
+  std::string numerics = "exact";  // the native engine's tanh: "exact" (LibTorch's) or "fast" (model.h)
   stats::BootstrapOptions statistics;  // the summary's intervals; not in any job fingerprint
 };
 
