@@ -110,7 +110,7 @@ std::string PathText(const py::object& path) {
 
 py::object Run(const py::object& config_path, const std::optional<int>& episodes, const std::optional<uint64_t>& seed,
                const py::object& policy, const py::object& out, const std::optional<int>& threads, bool fresh,
-               const std::optional<bool>& figures, bool quiet) {
+               const std::optional<bool>& figures, bool quiet, const std::optional<std::string>& numerics) {
   const std::string config = PathText(config_path);
   RunOptions o;
   o.progress = false;
@@ -128,6 +128,12 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
     o.threads = *threads;
   }
   if (figures && !*figures) o.figures = false;
+  if (numerics) {
+    if (*numerics != "exact" && *numerics != "fast") {
+      Raise("ConfigError", "--numerics: expected exact or fast, got '" + *numerics + "'");
+    }
+    o.numerics = *numerics;
+  }
   if (!policy.is_none()) {
     if (py::isinstance<py::str>(policy)) {
       o.policies.push_back(policy.cast<std::string>());
@@ -204,9 +210,11 @@ void RegisterRun(py::module_& m) {
   m.def("run", &Run, py::arg("config"), py::kw_only(), py::arg("episodes") = py::none(), py::arg("seed") = py::none(),
         py::arg("policy") = py::none(), py::arg("out") = py::none(), py::arg("threads") = py::none(),
         py::arg("fresh") = false, py::arg("figures") = py::none(), py::arg("quiet") = false,
+        py::arg("numerics") = py::none(),
         "symx run CONFIG in this process; returns summary.json as a dict. episodes, seed, policy (a name or "
-        "list), out, threads, fresh and figures=False are the CLI's --episodes, --seed, --policy, --output, -j, "
-        "--fresh and --no-figures; quiet drops the table. Raises symx.Error with the CLI's message.");
+        "list), out, threads, fresh, figures=False and numerics ('exact' or 'fast') are the CLI's --episodes, "
+        "--seed, --policy, --output, -j, --fresh, --no-figures and --numerics; quiet drops the table. Raises "
+        "symx.Error with the CLI's message.");
   m.def("verify", &Verify, py::arg("config"), py::kw_only(), py::arg("plugin") = py::none(),
         py::arg("states") = py::none(), py::arg("steps") = py::none(), py::arg("clip_states") = py::none(),
         py::arg("tolerance") = py::none(), py::arg("seed") = py::none(), py::arg("model") = py::none(),

@@ -95,6 +95,29 @@ TEST(CpuIsa, ARunGivesTheSameEpisodesUnderEveryCap) {
   testing::RunShell("rm -rf " + dir);
 }
 
+// numerics: fast's Eigen tanh in its AVX-512 and AVX2 forms: the same episodes
+// (no baseline: without AVX2 the models run on TorchScript, exact)
+TEST(CpuIsa, FastNumericsGivesTheSameEpisodesInBothForms) {
+  const std::string dir = testing::MakeTempDir();
+  const std::string exp1 = std::string(SYMX_SOURCE_DIR) + "/configs/experiment1.yaml --policy base --policy reflection";
+  std::string first;
+  for (const std::string cap : {"", "avx2"}) {
+    const std::string out = dir + "/fast_" + (cap.empty() ? "all" : cap);
+    const testing::ShellResult r =
+        Symx(cap, "run " + exp1 + " -n 2 --numerics fast --no-figures --no-progress -o " + out);
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_THAT(Bytes(out + "/summary.json"), HasSubstr("\"model_numerics\": {\"exact\": 0, \"fast\": 100}"));
+    const std::string episodes = Bytes(out + "/episodes.csv");
+    ASSERT_GT(episodes.size(), 1000u) << out;
+    if (first.empty()) {
+      first = episodes;
+    } else {
+      EXPECT_TRUE(episodes == first) << "numerics: fast, SYMX_CPU_ISA=" << cap << " gave other episodes";
+    }
+  }
+  testing::RunShell("rm -rf " + dir);
+}
+
 // Two WidowX models trained under each cap: the native engine (AVX-512 or
 // AVX2 forms) and LibTorch's ops (baseline) write the same model files and logs.
 TEST(CpuIsa, TrainingGivesTheSameModelsUnderEveryCap) {

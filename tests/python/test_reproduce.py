@@ -124,6 +124,18 @@ def test_run_overrides(tmp_path):
     assert [(r["policy"], r["episode"], r["seed"]) for r in rows] == [("reflection", str(k), "7") for k in range(3)]
 
 
+def test_run_numerics_fast_is_eigens_tanh_and_says_so(tmp_path):
+    config = write_config(tmp_path, episodes=3, seed=2)
+    fast = symx.run(config, numerics="fast", out=tmp_path / "f", quiet=True)
+    exact = symx.run(config, out=tmp_path / "e", quiet=True)
+    assert fast["provenance"]["model_numerics"]["exact"] == 0 and fast["provenance"]["model_numerics"]["fast"] > 0
+    assert exact["provenance"]["model_numerics"]["fast"] == 0
+    returns = lambda d: [r["return"] for r in csv.DictReader((tmp_path / d / "episodes.csv").read_text().splitlines())]
+    assert returns("f") != returns("e")  # other last digits
+    with pytest.raises(symx.ConfigError, match="--numerics: expected exact or fast, got 'quick'"):
+        symx.run(config, numerics="quick", out=tmp_path / "q", quiet=True)
+
+
 def test_the_engine_says_why_it_is_torchscript(tmp_path, monkeypatch):
     config = write_config(tmp_path, episodes=2, seed=1)
     monkeypatch.setenv("SYMX_MODEL_ENGINE", "torchscript")
