@@ -61,6 +61,15 @@ run)
       fail "mpirun -n $n: $(cat ranks$n.log)"
     grep -q "12 jobs (4 models, 3 policies, 6 episodes each) on $n ranks" ranks$n.log || fail "mpirun -n $n: $(head -1 ranks$n.log)"
     same_results one ranks$n && pass "mpirun -n $n symx run = one process"
+    # the provenance names every other rank's host and machine (rank 0's is "machine")
+    /usr/bin/python3 - ranks$n/summary.json $n <<'PY' || fail "mpirun -n $n: summary.json's other_ranks"
+import json, socket, sys
+p = json.load(open(sys.argv[1]))["provenance"]
+ranks = p["other_ranks"]
+assert [r["rank"] for r in ranks] == list(range(1, int(sys.argv[2]))), ranks
+assert all(r["host"] == socket.gethostname() and r["machine"] == p["machine"] for r in ranks), ranks
+PY
+    grep -q '"other_ranks": \[\],' one/summary.json || fail "one process: other_ranks is not []"
   done
   # resume across rank counts: jobs finished under 3 ranks are reused under 2
   rm ranks3/summary.json ranks3/episodes.csv ranks3/jobs/exp1__a2c_seed001__*.csv

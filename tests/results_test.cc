@@ -406,6 +406,7 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
   p.native_models = 2;
   p.torchscript_models = 1;
   p.fast_models = 2;
+  p.other_ranks = {{1, "node\"2", {"B", "avx512", "OpenBLAS 0.3.21 SkylakeX"}}, {2, "n3", {"C", "avx2", ""}}};
   p.wall_seconds = 2.5;
   p.evaluation_seconds = 1.25;
   p.models = {{"/m/a \"b\".pt", "11"}, {"/m/c.pt", "22"}};
@@ -416,6 +417,12 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
                               "    \"cores\": 16,\n"
                               "    \"machine\": {\"cpu\": \"A \\\"CPU\\\"\", \"kernels\": \"avx2\", "
                               "\"blas\": \"OpenBLAS 0.3.21 Haswell\"},\n"
+                              "    \"other_ranks\": [\n"
+                              "      {\"rank\": 1, \"host\": \"node\\\"2\", \"machine\": {\"cpu\": \"B\", \"kernels\": "
+                              "\"avx512\", \"blas\": \"OpenBLAS 0.3.21 SkylakeX\"}},\n"
+                              "      {\"rank\": 2, \"host\": \"n3\", \"machine\": {\"cpu\": \"C\", \"kernels\": \"avx2\", "
+                              "\"blas\": \"\"}}\n"
+                              "    ],\n"
                               "    \"model_engines\": {\"native\": 2, \"torchscript\": 1},\n"
                               "    \"model_numerics\": {\"exact\": 1, \"fast\": 2},\n"
                               "    \"wall_seconds\": 2.5,\n    \"evaluation_seconds\": 1.25,\n"
@@ -423,6 +430,7 @@ TEST(Provenance, IsSummaryJsonsLastObjectWhenSet) {
                               "    \"plugin_sha256\": {}\n  }\n}\n"));
   const YAML::Node root = YAML::Load(json);  // still one JSON object, its groups untouched
   EXPECT_EQ(root["provenance"]["model_sha256"]["/m/c.pt"].as<std::string>(), "22");
+  EXPECT_EQ(root["provenance"]["other_ranks"][1]["machine"]["kernels"].as<std::string>(), "avx2");
   EXPECT_EQ(root["groups"].size(), 1u);
 }
 

@@ -72,6 +72,13 @@ std::string ProvenanceJson(const Provenance& p, const std::string& indent) {
   out += in + "\"date_utc\": " + JsonString(p.date) + ",\n";
   out += in + "\"cores\": " + std::to_string(p.cores) + ",\n";
   out += in + "\"machine\": " + MachineJson(p.machine) + ",\n";
+  out += in + "\"other_ranks\": [";
+  for (std::size_t i = 0; i < p.other_ranks.size(); ++i) {
+    const RankMachine& r = p.other_ranks[i];
+    out += (i ? ",\n" : "\n") + in + "  {\"rank\": " + std::to_string(r.rank) + ", \"host\": " + JsonString(r.host) +
+           ", \"machine\": " + MachineJson(r.machine) + "}";
+  }
+  out += (p.other_ranks.empty() ? "" : "\n" + in) + "],\n";
   out += in + "\"model_engines\": {\"native\": " + std::to_string(p.native_models) +
          ", \"torchscript\": " + std::to_string(p.torchscript_models) + "},\n";
   out += in + "\"model_numerics\": {\"exact\": " +

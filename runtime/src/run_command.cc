@@ -72,6 +72,7 @@ struct Execution {
   int finished = 0;
   int64_t steps = 0;
   double seconds = 0;
+  std::vector<RankMachine> other_ranks;  // under MPI: each other rank's machine (its hello)
 };
 
 // One job of this process: its episodes (run_plan.cc), then its job file.
@@ -137,11 +138,18 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
     steps.fetch_add(job_steps);
   };
   remote.error = [&](int rank, const std::string& error) { fail("rank " + std::to_string(rank) + ": " + error); };
-  remote.hello = [&, digest = PlanDigest(jobs)](int, const std::string& plan) {
-    if (plan != digest) {
+  std::mutex ranks_mutex;
+  std::vector<RankMachine> other_ranks;
+  remote.hello = [&, digest = PlanDigest(jobs)](int rank, const std::string& hello) {
+    RankMachine said;
+    std::string plan;
+    if (!ParseRankHello(hello, &plan, &said.host, &said.machine) || plan != digest) {
       throw std::runtime_error("its jobs differ from rank 0's (other model or plugin files, another config, "
                                "or another symx on that node)");
     }
+    said.rank = rank;
+    std::lock_guard<std::mutex> lock(ranks_mutex);
+    other_ranks.push_back(std::move(said));
   };
   // every job file in place before this returns (its destructor waits), also after a stop
   BackgroundWriter writer([&](const std::string& error) { fail(error); });
@@ -169,8 +177,10 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
   pool.Join(&line);
   writer.Finish();
   std::lock_guard<std::mutex> lock(error_mutex);
+  std::sort(other_ranks.begin(), other_ranks.end(),
+            [](const RankMachine& a, const RankMachine& b) { return a.rank < b.rank; });
   return {first_error, finished.load(), steps.load(),
-          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()};
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(), std::move(other_ranks)};
 }
 
 // The folder's top level describes one run: config, episodes and summary are
@@ -187,6 +197,7 @@ void ReportResults(const RunConfig& config, std::vector<Job>& jobs, const Execut
   for (const auto& r : results) model_files.push_back(r.model_file);
   for (const auto& p : config.plugins) plugin_files.push_back(p.library);
   summary.provenance = MakeProvenance(model_files, plugin_files, run.seconds);
+  summary.provenance->other_ranks = run.other_ranks;
   for (const auto& [file, model] : models) {
     ++(std::string(model->engine()) == "native" ? summary.provenance->native_models
                                                 : summary.provenance->torchscript_models);

@@ -211,6 +211,26 @@ std::string PlanDigest(const std::vector<Job>& jobs) {
   return Sha256Hex(text);
 }
 
+std::string RankHello(const std::vector<Job>& jobs, const std::string& host) {
+  const MachineInfo m = ThisMachine();
+  return PlanDigest(jobs) + "\n" + OneLine(host) + "\n" + OneLine(m.cpu) + "\n" + OneLine(m.kernels) + "\n" +
+         OneLine(m.blas);
+}
+
+bool ParseRankHello(const std::string& hello, std::string* digest, std::string* host, MachineInfo* machine) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t end; (end = hello.find('\n', start)) != std::string::npos; start = end + 1) {
+    parts.push_back(hello.substr(start, end - start));
+  }
+  parts.push_back(hello.substr(start));
+  if (parts.size() != 5) return false;
+  *digest = parts[0];
+  *host = parts[1];
+  *machine = MachineInfo{parts[2], parts[3], parts[4]};
+  return true;
+}
+
 void EvaluateOneJob(Job& job, const RunConfig& config, const SymmetrySet& symmetries, std::atomic<int64_t>& steps) {
   const TaskSpec& spec = config.env.task->spec();
   const SymmetrySet instances = symmetries.Instantiate();

@@ -14,6 +14,7 @@
 
 #include "symx/runtime/commands.h"
 #include "symx/runtime/evaluator.h"
+#include "symx/common/machine.h"
 #include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
 #include "symx/runtime/symmetry_set.h"
@@ -49,6 +50,12 @@ void ApplyRunOptions(const RunOptions& options, RunConfig& config);
 // Every job's fingerprint and file, in order, as one hash: ranks whose digests
 // differ would compute other results (other config, model or plugin files).
 std::string PlanDigest(const std::vector<Job>& jobs);
+
+// What a rank says to rank 0 before it asks for a job: its plan's digest, its
+// host and its machine (symx/common/machine.h), one per line.
+std::string RankHello(const std::vector<Job>& jobs, const std::string& host);
+// The parts of a hello; false where it is not RankHello's form (another symx).
+bool ParseRankHello(const std::string& hello, std::string* digest, std::string* host, MachineInfo* machine);
 
 // One job's episodes into job.result: its own plugin instances (results never
 // depend on which thread or rank ran what before). Throws Interrupted on a

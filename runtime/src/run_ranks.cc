@@ -58,7 +58,7 @@ int RunOtherRank(MpiWorld& world, const std::string& config_path, const RunOptio
     job.result.episodes.clear();  // rank 0 keeps them
     return true;
   };
-  return WorkForRankZero(world, setup_error.empty() ? config.threads : 1, work, setup_error, PlanDigest(jobs));
+  return WorkForRankZero(world, setup_error.empty() ? config.threads : 1, work, setup_error, RankHello(jobs, me));
 }
 
 }  // namespace symx

@@ -19,11 +19,20 @@ struct FileHash {
   std::string path, sha256;
 };
 
+// Another rank of an MPI run: where it ran and what of its machine sets the
+// last bits of the jobs it computed (it says so in its hello, run_plan.h).
+struct RankMachine {
+  int rank = 0;
+  std::string host;
+  MachineInfo machine;
+};
+
 struct Provenance {
   std::string version, git_commit;
   std::string date;                 // UTC, ISO 8601: 2026-12-14T02:05:09Z
   unsigned cores = 0;               // std::thread::hardware_concurrency (0: unknown)
-  MachineInfo machine;  // its part in the last bits (symx/common/machine.h)
+  MachineInfo machine;  // its part in the last bits (symx/common/machine.h): rank 0's under MPI
+  std::vector<RankMachine> other_ranks;  // under MPI, every other rank's (set by the caller), by rank
   int native_models = 0, torchscript_models = 0;  // the run's models by engine (set by the caller)
   int fast_models = 0;  // of them, those on Eigen's tanh (numerics: fast; model.h): the others are exact
   double wall_seconds = 0;          // from the process's start to now
