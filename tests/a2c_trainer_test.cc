@@ -302,7 +302,7 @@ struct BadConfig {
 TEST_F(A2CTest, BadConfigsGiveOneLineErrorsAndNoFiles) {
   const std::vector<BadConfig> cases = {
       {"numerics", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\nnumerics: quick\n",
-       "train.yaml:6: numerics: expected exact or fast, got quick"},
+       "train.yaml:6: numerics: expected exact or fast, got 'quick'"},
       {"unknown key", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: 40\noutput: out\nstepz: 3\n",
        "stepz"},
       {"wrong type", "task: widowx_reach\nstart: fixed\nseeds: [0]\nsteps: many\noutput: out\n",

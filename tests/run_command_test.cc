@@ -233,7 +233,7 @@ TEST_F(RunCommandTest, FastNumericsRunsTheTrainersModelsOnEigensTanhAndKeepsItsO
   // a word it does not know: one line naming the key and the two it takes
   const Result wrong = Symx("run " + config("quick", "quick"));
   EXPECT_NE(wrong.status, 0);
-  EXPECT_THAT(wrong.output, HasSubstr("quick.yaml:5: numerics: expected exact or fast, got quick"));
+  EXPECT_THAT(wrong.output, HasSubstr("quick.yaml:5: numerics: expected exact or fast, got 'quick'"));
 }
 
 TEST_F(RunCommandTest, InterruptKeepsFinishedJobsAndTheRerunCompletes) {

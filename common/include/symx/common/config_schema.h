@@ -104,7 +104,13 @@ class SchemaReader {
     const auto v = map_.Find(key);
     if (!v) return;
     const T x = v->As<T>();
-    if (!check.Accepts(x)) v->Fail(fmt::format("expected {}, got {}", check.expected, x));
+    if (!check.Accepts(x)) {
+      if constexpr (std::is_same_v<T, std::string>) {
+        v->Fail(fmt::format("expected {}, got '{}'", check.expected, x));  // '' shows an empty one
+      } else {
+        v->Fail(fmt::format("expected {}, got {}", check.expected, x));
+      }
+    }
     value = x;
   }
   void Constant(const std::string&, const std::string&, const char*) {}
