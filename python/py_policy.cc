@@ -71,7 +71,9 @@ PyPolicy::PyPolicy(const RunConfig& config, const PolicyConfig& policy, const st
     : config_(config), policy_(policy) {
   const TaskSpec& spec = config_.env.task->spec();
   symmetries_ = std::make_unique<SymmetrySet>(SymmetrySet::Load(config_, spec.obs_dim, spec.act_dim));
-  model_ = ActorCriticModel::Load(model_path, spec.obs_dim, spec.act_dim, spec.name);
+  Numerics numerics = Numerics::kExact;
+  ParseNumerics(config_.numerics, &numerics);  // checked when read
+  model_ = ActorCriticModel::Load(model_path, spec.obs_dim, spec.act_dim, spec.name, ModelEngine::kAuto, numerics);
   if (policy_.mode == ChooseMode::kQ && !model_->has_q()) {
     throw ConfigError(WithoutLine(config_.file + ": policies." + policy_.name + ": model " + model_path +
                                   " has no q(obs, act) method; choose: q needs one", kArgsName));
@@ -86,7 +88,7 @@ PyPolicy::~PyPolicy() = default;
 std::unique_ptr<PyPolicy> PyPolicy::FromArgs(const py::object& model, const py::object& plugins,
                                              const py::object& candidates, const std::string& choose,
                                              const std::string& task, const py::object& task_options,
-                                             const py::object& plugin_path) {
+                                             const py::object& plugin_path, const std::string& numerics) {
   // the arguments as a run config, read by the config reader: the same checks and messages
   YAML::Emitter out;
   out.SetMapFormat(YAML::Flow);
@@ -127,7 +129,8 @@ std::unique_ptr<PyPolicy> PyPolicy::FromArgs(const py::object& model, const py::
     Emit(out, candidates, "candidates");
   }
   out << YAML::Key << "choose" << YAML::Value << YAML::DoubleQuoted << choose;
-  out << YAML::EndMap << YAML::EndMap << YAML::EndMap;
+  out << YAML::EndMap << YAML::EndMap;
+  out << YAML::Key << "numerics" << YAML::Value << YAML::DoubleQuoted << numerics << YAML::EndMap;
   const std::string model_path = PathText(model);
   std::error_code ec;
   const std::string cwd = fs::current_path(ec).string();
@@ -250,6 +253,7 @@ const TaskSpec& PyPolicy::spec() const { return config_.env.task->spec(); }
 const std::string& PyPolicy::model_path() const { return model_->path(); }
 const char* PyPolicy::model_engine() const { return model_->engine(); }
 const std::string& PyPolicy::model_engine_reason() const { return model_->engine_reason(); }
+const char* PyPolicy::model_numerics() const { return NumericsName(model_->numerics()); }
 const char* PyPolicy::choose() const { return ChooseModeName(policy_.mode); }
 
 void RegisterPolicy(py::module_& m) {
@@ -257,7 +261,7 @@ void RegisterPolicy(py::module_& m) {
 A TorchScript actor-critic under a symmetry policy (docs/python.md).
 
 Policy(model, plugins=None, candidates=None, choose="value", task="widowx_reach",
-       task_options=None, plugin_path=None)
+       task_options=None, plugin_path=None, numerics="exact")
   plugins: the YAML config's `plugins:` list as dicts, e.g.
            [{"name": "reflect_y", "preset": "reflection"}]
   candidates: the policy's candidates, e.g. ["reflect_y"] or [["rotate", "reflect_y"]]
@@ -265,7 +269,7 @@ Policy.from_config(path, policy="reflection", model=None)
 )doc")
       .def(py::init(&PyPolicy::FromArgs), py::arg("model"), py::arg("plugins") = py::none(),
            py::arg("candidates") = py::none(), py::arg("choose") = "value", py::arg("task") = "widowx_reach",
-           py::arg("task_options") = py::none(), py::arg("plugin_path") = py::none())
+           py::arg("task_options") = py::none(), py::arg("plugin_path") = py::none(), py::arg("numerics") = "exact")
       .def_static("from_config", &PyPolicy::FromConfig, py::arg("path"), py::arg("policy") = "reflection",
                   py::arg("model") = py::none(),
                   "The policy `policy` of a run config, with one of its models (SET/NAME, NAME or a file; "
@@ -286,6 +290,8 @@ Policy.from_config(path, policy="reflection", model=None)
                              "'native' or 'torchscript': which engine runs the model (docs/performance.md)")
       .def_property_readonly("engine_reason", &PyPolicy::model_engine_reason,
                              "why the model runs on TorchScript; '' on the native engine")
+      .def_property_readonly("numerics", &PyPolicy::model_numerics,
+                             "'exact' (LibTorch's tanh) or 'fast' (Eigen's, numerics='fast' on the native engine)")
       .def_property_readonly("obs_dim", [](const PyPolicy& p) { return p.spec().obs_dim; })
       .def_property_readonly("act_dim", [](const PyPolicy& p) { return p.spec().act_dim; })
       .def("__repr__", [](const PyPolicy& p) {

@@ -27,7 +27,7 @@ class PyPolicy {
   static std::unique_ptr<PyPolicy> FromArgs(const py::object& model, const py::object& plugins,
                                             const py::object& candidates, const std::string& choose,
                                             const std::string& task, const py::object& task_options,
-                                            const py::object& plugin_path);
+                                            const py::object& plugin_path, const std::string& numerics);
   static std::unique_ptr<PyPolicy> FromConfig(const py::object& path, const std::string& policy,
                                               const py::object& model);
   ~PyPolicy();
@@ -39,6 +39,7 @@ class PyPolicy {
   const std::string& model_path() const;
   const char* model_engine() const;
   const std::string& model_engine_reason() const;
+  const char* model_numerics() const;  // "exact" or "fast": what the model computes
   const char* choose() const;
   std::vector<std::string> plugin_files() const;
 

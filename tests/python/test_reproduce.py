@@ -136,6 +136,22 @@ def test_run_numerics_fast_is_eigens_tanh_and_says_so(tmp_path):
         symx.run(config, numerics="quick", out=tmp_path / "q", quiet=True)
 
 
+def test_policy_numerics_from_the_config_or_the_argument(tmp_path):
+    fast_config = write_config(tmp_path, extra="numerics: fast\n")
+    fast = symx.Policy.from_config(fast_config, policy="reflection")
+    exact = symx.Policy(MODEL, plugins=[{"name": "reflect_y", "preset": "reflection"}], candidates=["reflect_y"])
+    assert (fast.numerics, exact.numerics) == ("fast", "exact")
+    also_fast = symx.Policy(MODEL, plugins=[{"name": "reflect_y", "preset": "reflection"}], candidates=["reflect_y"],
+                            numerics="fast")
+    env = symx.make_env("widowx_reach", n=16)
+    obs, _ = env.reset(seed=3)
+    a, b, c = exact.act(obs), fast.act(obs), also_fast.act(obs)
+    assert np.array_equal(b, c) and not np.array_equal(a, b)
+    assert np.abs(a - b).max() < 1e-4
+    with pytest.raises(symx.ConfigError, match="numerics: expected exact or fast, got 'quick'"):
+        symx.Policy(MODEL, numerics="quick")
+
+
 def test_the_engine_says_why_it_is_torchscript(tmp_path, monkeypatch):
     config = write_config(tmp_path, episodes=2, seed=1)
     monkeypatch.setenv("SYMX_MODEL_ENGINE", "torchscript")
