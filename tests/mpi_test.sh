@@ -157,7 +157,7 @@ errors)
   cp "$src/models/exp1/a2c_seed003.pt" other/a2c_seed001.pt
   "${mpi[@]}" -n 1 "$symx" run --no-progress -j 1 -o mixed run.yaml : -n 1 "$symx" run --no-progress -j 1 -o mixed other.yaml \
     > mixed.log 2>&1 && fail "ranks with different models: exit 0"
-  grep -q "^symx run: rank 1: its jobs differ from rank 0's (other model or plugin files, another config, or another symx on that node)$" mixed.log &&
+  grep -q "^symx run: rank 1: its jobs differ from rank 0's (other model or plugin files, another config, another symx on that node, or numerics: fast where its CPU has no native engine)$" mixed.log &&
     pass "a rank with other model files is an error naming it" || fail "other models: $(cat mixed.log)"
   # symx train: a rank with other training settings
   printf 'task: widowx_reach\nstart: fixed\nseeds: [0, 1]\nsteps: 400\noutput: out\nfigures: false\n' > t0.yaml

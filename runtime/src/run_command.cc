@@ -145,7 +145,7 @@ Execution ExecuteJobs(std::vector<Job>& jobs, const RunConfig& config, const Sym
     std::string plan;
     if (!ParseRankHello(hello, &plan, &said.host, &said.machine) || plan != digest) {
       throw std::runtime_error("its jobs differ from rank 0's (other model or plugin files, another config, "
-                               "or another symx on that node)");
+                               "another symx on that node, or numerics: fast where its CPU has no native engine)");
     }
     said.rank = rank;
     std::lock_guard<std::mutex> lock(ranks_mutex);
