@@ -6,12 +6,14 @@
 #include <ATen/ATen.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
 #include <string>
 #include <vector>
 
 #include "fused_rmsprop.h"
+#include "symx/common/native_kernels.h"
 #include "symx/envs/task_registry.h"
 #include "symx/models/a2c.h"
 #include "symx/runtime/model.h"
@@ -118,6 +120,32 @@ TEST_F(NativeTraining, FusedRmspropGivesTheOpsBits) {
     EXPECT_TRUE(at::equal(sq1, sq2));
     EXPECT_TRUE(at::equal(p1, p2));
     EXPECT_FALSE(at::equal(p1, p));  // the step moved the parameters
+  }
+}
+
+// The backward's tanh derivative in place (native_kernels::TanhBackward): at::tanh_backward's bits
+// at every length from 0 to 70 (vectors and tails of both forms) and on a rollout's size, with
+// outputs at and near +-1 and 0; else the trainer quietly keeps ATen's op.
+TEST_F(NativeTraining, TanhBackwardGivesAtensBits) {
+  for (int64_t n : {0, 1, 7, 8, 9, 15, 16, 17, 31, 33, 45, 64, 70, 50 * 40 * 64}) {
+    at::Tensor y = at::arange(n, at::kFloat).mul_(0.731f).sin_();
+    if (n > 8) {
+      y[0] = 1.0f, y[1] = -1.0f, y[2] = 0.0f, y[3] = 0.99999994f, y[4] = -0.9999f;
+    }
+    const at::Tensor g = at::arange(n, at::kFloat).mul_(1.3f).cos_().mul_(5.0f);
+    const at::Tensor expected = at::tanh_backward(g, y);
+    at::Tensor got = g.clone();
+    native_kernels::TanhBackward(got.data_ptr<float>(), y.data_ptr<float>(), n);
+    ASSERT_TRUE(at::equal(got, expected)) << n << " values";
+    if (n == 50 * 40 * 64) {
+      // the data tells the two roundings apart (1 - y*y in one FMA, as ATen's kernels, or in two
+      // steps: this file is built without FMA), so another form would fail above
+      int differ = 0;
+      const float* yp = y.data_ptr<float>();
+      const float* gp = g.data_ptr<float>();
+      for (int64_t i = 0; i < n; ++i) differ += gp[i] * (1.0f - yp[i] * yp[i]) != gp[i] * std::fma(-yp[i], yp[i], 1.0f);
+      EXPECT_GT(differ, 1000);
+    }
   }
 }
 

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <climits>
+#include <cmath>
 #include <cstring>
 #include <utility>
 
@@ -154,6 +155,26 @@ struct EigenTanh8 {
   }
 };
 
+__attribute__((target("avx512f"))) void TanhBackward512(float* g, const float* y, int64_t n) {
+  const __m512 one = _mm512_set1_ps(1.0f);
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16) {
+    const __m512 b = _mm512_loadu_ps(y + i);
+    _mm512_storeu_ps(g + i, _mm512_mul_ps(_mm512_loadu_ps(g + i), _mm512_fnmadd_ps(b, b, one)));
+  }
+  for (; i < n; ++i) g[i] = g[i] * std::fma(-y[i], y[i], 1.0f);
+}
+
+__attribute__((target("avx2,fma"))) void TanhBackward256(float* g, const float* y, int64_t n) {
+  const __m256 one = _mm256_set1_ps(1.0f);
+  int64_t i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m256 b = _mm256_loadu_ps(y + i);
+    _mm256_storeu_ps(g + i, _mm256_mul_ps(_mm256_loadu_ps(g + i), _mm256_fnmadd_ps(b, b, one)));
+  }
+  for (; i < n; ++i) g[i] = g[i] * std::fma(-y[i], y[i], 1.0f);
+}
+
 int64_t Stride(const Matrix& x, int dim) { return dim == 0 ? x.row_stride : x.col_stride; }
 int64_t Size(const Matrix& x, int dim) { return dim == 0 ? x.rows : x.cols; }
 
@@ -179,6 +200,14 @@ void FastTanh(float* x, int64_t n) {
     Tanh512(EigenTanh16{}, x, n);
   } else {
     Tanh256(EigenTanh8{}, x, n);
+  }
+}
+
+void TanhBackward(float* g, const float* y, int64_t n) {
+  if (cpu_isa::Avx512()) {
+    TanhBackward512(g, y, n);
+  } else {
+    TanhBackward256(g, y, n);
   }
 }
 

@@ -90,6 +90,29 @@ void TanhInPlace(bool native, bool fast, at::Tensor& t) {
   for (int64_t k = 0; k < t.size(0); ++k) tanh(t.data_ptr<float>() + k * t.stride(0), t.size(1) * t.size(2));
 }
 
+// Whether native_kernels::TanhBackward gives at::tanh_backward's bits in this process (its FMA in
+// the vector loop and the scalar tail), on 45 values (two vectors of 16 and a tail), once
+bool TanhBackwardAgrees() {
+  static const bool agrees = [] {
+    const at::Tensor y = at::arange(45, at::kFloat).mul_(0.61f).sin_().mul_(0.999f);
+    at::Tensor g = at::arange(45, at::kFloat).mul_(1.37f).cos_().mul_(3.0f);
+    const at::Tensor expected = at::tanh_backward(g, y);
+    nk::TanhBackward(g.data_ptr<float>(), y.data_ptr<float>(), g.numel());
+    return at::equal(g, expected);
+  }();
+  return agrees;
+}
+
+// at::tanh_backward(g, y), into g where both are contiguous (g is a product's fresh result): the
+// same arithmetic without a tensor and a TensorIterator per call
+at::Tensor TanhBackward(bool native, at::Tensor g, const at::Tensor& y) {
+  if (!native || !g.is_contiguous() || !y.is_contiguous() || g.sizes() != y.sizes() || !TanhBackwardAgrees()) {
+    return at::tanh_backward(g, y);
+  }
+  nk::TanhBackward(g.data_ptr<float>(), y.data_ptr<float>(), g.numel());
+  return g;
+}
+
 // one layer: out = bias + x @ w, then tanh where `activate`
 void Layer(const MlpViews& n, const at::Tensor& x, const at::Tensor& w, const at::Tensor& b, bool activate,
            at::Tensor& out) {
@@ -196,10 +219,10 @@ void BackwardInto(const MlpViews& n, MlpViews& g, const at::Tensor& x, const at:
                   const at::Tensor& h2, const at::Tensor& dy) {
   Product(n.native, h2.transpose(1, 2), dy, 0.0f, g.w3);
   at::sum_out(g.b3, dy, {1}, true);
-  at::Tensor dz2 = at::tanh_backward(Product(n.native, dy, n.w3.transpose(1, 2)), h2);
+  at::Tensor dz2 = TanhBackward(n.native, Product(n.native, dy, n.w3.transpose(1, 2)), h2);
   Product(n.native, h1.transpose(1, 2), dz2, 0.0f, g.w2);
   at::sum_out(g.b2, dz2, {1}, true);
-  at::Tensor dz1 = at::tanh_backward(Product(n.native, dz2, n.w2.transpose(1, 2)), h1);
+  at::Tensor dz1 = TanhBackward(n.native, Product(n.native, dz2, n.w2.transpose(1, 2)), h1);
   Product(n.native, x.transpose(1, 2), dz1, 0.0f, g.w1);
   at::sum_out(g.b1, dz1, {1}, true);
 }

@@ -42,6 +42,12 @@ void Tanh(float* x, int64_t n);
 // bits in its AVX-512 and AVX2 forms. Only when Missing() is "".
 void FastTanh(float* x, int64_t n);
 
+// g[i] = g[i] * (1 - y[i] * y[i]) for i in [0, n): ATen's tanh_backward
+// (grad, output) as this LibTorch computes it, 1 - y*y in one FMA (its AVX2
+// kernels are built so; the trainer's probe checks it against at::tanh_backward).
+// Only when Missing() is "".
+void TanhBackward(float* g, const float* y, int64_t n);
+
 // A strided matrix as an ATen 2-d view sees it: element (i, j) at
 // data[i * row_stride + j * col_stride].
 struct Matrix {
