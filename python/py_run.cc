@@ -16,6 +16,7 @@
 #include "py_common.h"
 #include "symx/common/text_util.h"
 #include "symx/runtime/commands.h"
+#include "symx/runtime/model.h"
 #include "symx/runtime/run_config.h"
 
 namespace symx::python {
@@ -129,7 +130,8 @@ py::object Run(const py::object& config_path, const std::optional<int>& episodes
   }
   if (figures && !*figures) o.figures = false;
   if (numerics) {
-    if (*numerics != "exact" && *numerics != "fast") {
+    Numerics parsed;
+    if (!ParseNumerics(*numerics, &parsed)) {
       Raise("ConfigError", "--numerics: expected exact or fast, got '" + *numerics + "'");
     }
     o.numerics = *numerics;
