@@ -5,14 +5,19 @@
 // per query. All on one thread, in the same run; the ratios are printed at the
 // end, with the critic's cost per row and its GFLOP/s at several batch sizes,
 // also with `numerics: fast` (Eigen's tanh, model.h) against the exact engine,
-// and each against issue 15's limit (the multiply-adds at 50 GFLOP/s).
+// and each against issue 15's limit (the multiply-adds at 50 GFLOP/s); and
+// the tanh kernels alone: Sleef's, native_kernels::Tanh (Sleef's bits; its
+// AVX-512 replica where the CPU has it) and Eigen's (numerics: fast).
 // Run: build/bin/runtime_bench
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
 #include <map>
 #include <memory>
+#include <random>
 #include <vector>
+
+#include "symx/common/native_kernels.h"
 
 #include "symx/envs/widowx_reach.h"
 #include "symx/runtime/evaluator.h"
@@ -100,6 +105,29 @@ void BM_CriticRowsTorchScript(benchmark::State& state) { CriticRows(state, *Get(
 BENCHMARK(BM_CriticRowsTorchScript)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
 void BM_CriticRowsFast(benchmark::State& state) { CriticRows(state, *Get().fast); }
 BENCHMARK(BM_CriticRowsFast)->Arg(1)->Arg(100)->Arg(200)->Arg(300)->Arg(1000)->Arg(3000)->MinTime(0.5);
+
+// The tanh kernels on 4096 floats drawn from N(0, 2) (a hidden layer's
+// pre-activations are of this size; the replica's share handed to Sleef
+// depends on how many are near 0): 0 Sleef's own, 1 native_kernels::Tanh, 2 Eigen's.
+void BM_TanhKernel(benchmark::State& state) {
+  namespace nk = symx::native_kernels;
+  if (!nk::Missing().empty()) {
+    state.SkipWithError(nk::Missing().c_str());
+    return;
+  }
+  std::mt19937 random(7);
+  std::normal_distribution<float> normal(0.0f, 2.0f);
+  std::vector<float> input(4096), x(input.size());
+  for (float& v : input) v = normal(random);
+  void (*const kernel[])(float*, int64_t) = {nk::SleefTanh, nk::Tanh, nk::FastTanh};
+  for (auto _ : state) {
+    std::copy(input.begin(), input.end(), x.begin());
+    kernel[state.range(0)](x.data(), static_cast<int64_t>(x.size()));
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.SetItemsProcessed(state.iterations() * static_cast<int64_t>(x.size()));
+}
+BENCHMARK(BM_TanhKernel)->Arg(0)->Arg(1)->Arg(2)->MinTime(0.5);
 
 // Algorithm 1 as a per-step loop: V(o), V(o^m), pi(o or o^m), each a call of batch 1 on
 // TorchScript, as a LibTorch user would write it.
@@ -191,6 +219,15 @@ int main(int argc, char** argv) {
                   rows, 1e6 / n, 1e6 / n / limit_us, n * kCriticFlopsPerRow / 1e9, 1e6 / f, 1e6 / f / limit_us,
                   f * kCriticFlopsPerRow / 1e9, 1e6 / t, t * kCriticFlopsPerRow / 1e9);
     }
+  }
+  const double sleef = reporter.rate["BM_TanhKernel/0/min_time:0.500"];
+  const double bits = reporter.rate["BM_TanhKernel/1/min_time:0.500"];
+  const double eigen = reporter.rate["BM_TanhKernel/2/min_time:0.500"];
+  if (sleef > 0 && bits > 0 && eigen > 0) {
+    std::printf("tanh a float: Sleef's %.3f ns | native_kernels::Tanh (%s, Sleef's bits) %.3f ns, %.2fx | "
+                "Eigen's (numerics: fast) %.3f ns, %.2fx\n",
+                1e9 / sleef, symx::native_kernels::TanhForm().c_str(), 1e9 / bits, bits / sleef, 1e9 / eigen,
+                eigen / sleef);
   }
   return 0;
 }

@@ -18,11 +18,14 @@ add_library(symx_common STATIC
   src/mpi_world.cc
   src/mpi_jobs.cc
   src/native_kernels.cc
+  src/sleef_tanh_replica.cc
   src/machine.cc)
 target_include_directories(symx_common PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(symx_common PUBLIC yaml-cpp fmt::fmt Threads::Threads ${CMAKE_DL_LIBS})  # fmt: config_schema.h
 target_compile_options(symx_common PRIVATE ${SYMX_WARNINGS})
 set_target_properties(symx_common PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# Sleef's float multiply-then-add steps, replayed, must not become FMAs
+set_source_files_properties(src/sleef_tanh_replica.cc PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # common's headers alone, for parts that link nothing of common/: envs/ (cpu_isa.h is
 # header-only) and the generated build info (provenance.h names MachineInfo)
 add_library(symx_common_headers INTERFACE)

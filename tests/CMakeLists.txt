@@ -16,6 +16,9 @@ symx_add_test(machine_test SOURCES machine_test.cc LIBS symx_common)
 symx_add_test(fast_tanh_test SOURCES fast_tanh_test.cc support/eigen_tanh_avx2.cc LIBS symx_common Eigen3::Eigen)
 target_include_directories(fast_tanh_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 set_source_files_properties(support/eigen_tanh_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
+# native_kernels::Tanh's AVX-512 replica of Sleef against Sleef itself (its header is common/src's)
+symx_add_test(sleef_tanh_replica_test SOURCES sleef_tanh_replica_test.cc LIBS symx_common)
+target_include_directories(sleef_tanh_replica_test PRIVATE ${PROJECT_SOURCE_DIR}/common/src)
 
 # the trainer's tests (models/) are listed in their own file
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_tests.cmake OPTIONAL)
@@ -275,7 +278,7 @@ add_dependencies(cpu_isa_test symx symx_plugin_reflection symx_plugin_rotation s
   symx_plugin_permutation)
 # <suite>.avx2: an AVX2 CPU's numbers, symx's AVX2 tanh and RMSprop on OpenBLAS's Haswell
 # kernels (a whole binary a test: gtest_discover_tests drops all but the first of two variables)
-foreach(suite native_training_test native_model_test a2c_trainer_test fast_tanh_test)
+foreach(suite native_training_test native_model_test a2c_trainer_test fast_tanh_test sleef_tanh_replica_test)
   add_test(NAME ${suite}.avx2 COMMAND ${suite})
   set_tests_properties(${suite}.avx2 PROPERTIES TIMEOUT 900 ENVIRONMENT "SYMX_CPU_ISA=avx2;OPENBLAS_CORETYPE=Haswell")
 endforeach()

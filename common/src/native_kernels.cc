@@ -9,6 +9,7 @@
 #include <cstring>
 #include <utility>
 
+#include "sleef_tanh_replica.h"
 #include "symx/common/cpu_isa.h"
 
 namespace symx::native_kernels {
@@ -38,6 +39,7 @@ struct Kernels {
   Sgemm sgemm = nullptr;
   Tanh16 tanh16 = nullptr;  // AVX-512 build of Sleef's 1-ulp tanh, where the CPU has AVX-512
   Tanh8 tanh8 = nullptr;    // else its AVX2 build (the one LibTorch 1.13 calls)
+  bool replica = false;     // tanh16 replayed faster (sleef_tanh_replica.h): it agrees here
   void (*set_threads)(int) = nullptr;  // OpenBLAS's thread count, where the BLAS is OpenBLAS
   // openblas_get_config()'s text, read once: it writes a static buffer (strcpy, then strcat),
   // so two threads asking at once tore it (seen in two ensembles' sidecars)
@@ -62,6 +64,7 @@ const Kernels& Get() {
     }
     if (cpu_isa::Avx512()) {
       out.tanh16 = reinterpret_cast<Tanh16>(Symbol("Sleef_tanhf16_u10avx512f", "libsleef.so.3"));
+      out.replica = out.tanh16 != nullptr && detail::SleefTanhReplicaAgrees(out.tanh16);
     }
     if (out.tanh16 == nullptr && cpu_isa::Avx2() && __builtin_cpu_supports("fma")) {
       out.tanh8 = reinterpret_cast<Tanh8>(Symbol("Sleef_tanhf8_u10avx2", "libsleef.so.3"));
@@ -188,6 +191,15 @@ void UseOneBlasThread() {
 
 void Tanh(float* x, int64_t n) {
   const Kernels& k = Get();
+  if (k.replica) {
+    detail::SleefTanhReplica512(k.tanh16, x, n);
+  } else {
+    SleefTanh(x, n);
+  }
+}
+
+void SleefTanh(float* x, int64_t n) {
+  const Kernels& k = Get();
   if (k.tanh16 != nullptr) {
     Tanh512(k.tanh16, x, n);
   } else {
@@ -212,6 +224,13 @@ void TanhBackward(float* g, const float* y, int64_t n) {
 }
 
 std::string BlasConfig() { return Get().config; }
+
+std::string TanhForm() {
+  const Kernels& k = Get();
+  if (k.replica) return "sleef-avx512-replica";
+  if (k.tanh16 != nullptr) return "sleef-avx512";
+  return k.tanh8 != nullptr ? "sleef-avx2" : "";
+}
 
 Matrix Contiguous(float* data, int64_t rows, int64_t cols) { return Matrix{data, rows, cols, cols, 1}; }
 

@@ -5,7 +5,8 @@
 //     argument choice of ATen's addmm for strided matrices (AtenGemm);
 //   - Sleef's 1-ulp float tanh (ATen's vectorised tanh_), in its AVX-512
 //     build where the CPU has it: bit for bit the AVX2 build LibTorch calls,
-//     over all 2^32 floats, and twice as fast.
+//     over all 2^32 floats, and twice as fast; and there faster again, 1.38x,
+//     as a replay of its algorithm with the same bits (Tanh, below).
 // Used by the evaluation engine (runtime/src/native_mlp.cc) and the trainer
 // (models/src/batched_mlp.cc); each checks its results against LibTorch's.
 #pragma once
@@ -32,9 +33,21 @@ void UseOneBlasThread();
 // per process; safe from any thread.
 std::string BlasConfig();
 
-// x[0..n) = tanh(x) in place, each element through Sleef's vector tanh (a
-// short tail zero-padded, as ATen's vml map does). Only when Missing() is "".
+// x[0..n) = tanh(x) in place with Sleef's vector tanh's bits (a short tail
+// zero-padded, as ATen's vml map does). On an AVX-512 CPU, Sleef's algorithm
+// replayed 1.3x faster with its double-float steps in double, Sleef itself
+// where a lane's rounding is not certain: the same bits over all 2^32 floats
+// (common/src/sleef_tanh_replica.h), checked against this process's Sleef once
+// (else Sleef). Only when Missing() is "".
 void Tanh(float* x, int64_t n);
+
+// The same with Sleef's own function, always (the baseline for Tanh's tests
+// and benchmarks). Only when Missing() is "".
+void SleefTanh(float* x, int64_t n);
+
+// Which form Tanh runs: "sleef-avx512-replica", "sleef-avx512", "sleef-avx2",
+// or "" where Missing() is not "".
+std::string TanhForm();
 
 // x[0..n) = tanh(x) in place with Eigen 3.4's vectorised tanh (numerics:
 // fast, docs/performance.md): a rational function, at most 5 ulp (2.9e-7
