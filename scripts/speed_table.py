@@ -167,6 +167,13 @@ def measure(build):
                  f"{1e6 / row_fast:.3f} us/row at 300 rows ({gflops_fast:.1f} GFLOP/s)",
                  f"per row <= 1.5x the limit ({LIMIT_GFLOPS / gflops_fast:.2f}x: "
                  f"{status(LIMIT_GFLOPS / gflops_fast <= 1.5)})", "`build/bin/runtime_bench`"))
+    tanh_sleef = need(rt, "BM_TanhKernel/0/min_time:0.500")
+    tanh_bits = need(rt, "BM_TanhKernel/1/min_time:0.500")
+    tanh_eigen = need(rt, "BM_TanhKernel/2/min_time:0.500")
+    rows.append(("tanh a float (4096 at a time), one thread: Sleef's (LibTorch's) vs native_kernels::Tanh "
+                 "(Sleef's bits; on AVX-512 its replay) vs Eigen's (`numerics: fast`)",
+                 f"{1e9 / tanh_sleef:.2f} vs {1e9 / tanh_bits:.2f} ns ({tanh_bits / tanh_sleef:.2f}x) vs "
+                 f"{1e9 / tanh_eigen:.2f} ns ({tanh_eigen / tanh_sleef:.2f}x)", "-", "`build/bin/runtime_bench`"))
     rows.append(("engine vs naive loop (one env, one unbatched TorchScript call per query), one thread each",
                  f"{k(engine)} vs {k(naive)} control steps/s: {engine / naive:.1f}x",
                  f">= 10x ({status(engine / naive >= 10)})", "`build/bin/runtime_bench`"))
