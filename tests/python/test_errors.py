@@ -169,3 +169,25 @@ def test_interrupted_run_raises(tmp_path):
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith("Interrupted: interrupted; "), done.stdout
     assert "resume with: symx run" in done.stdout
+
+
+@pytest.mark.parametrize("isa, ok", [("avx3", False), ("AVX2", False), ("avx2", True), ("", True)])
+def test_unknown_cpu_isa_is_refused_at_import(isa, ok):
+    # as the CLI refuses it, in the same line; not a module that silently caps nothing
+    import os
+    import subprocess
+    import sys
+    env = dict(os.environ, SYMX_CPU_ISA=isa)
+    done = subprocess.run([sys.executable, "-c", "import symx; print('imported')"], capture_output=True, text=True,
+                          timeout=120, env=env)
+    if ok:
+        assert done.returncode == 0 and done.stdout == "imported\n", done.stderr
+    else:
+        assert done.returncode != 0
+        last = done.stderr.strip().splitlines()[-1]
+        line = f"symx: SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '{isa}'"
+        assert last == f"ImportError: {line}", done.stderr
+        from conftest import SYMX_BIN
+        cli_done = subprocess.run([SYMX_BIN, "run", "configs/experiment1.yaml"], capture_output=True, text=True,
+                                  timeout=120, env=env, cwd=SOURCE_DIR)
+        assert cli_done.returncode == 2 and cli_done.stderr.strip() == line, cli_done.stderr
