@@ -6,9 +6,12 @@
 #include <gtest/gtest.h>
 #include <gmock/gmock.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -181,6 +184,40 @@ TEST_F(LandscapeTest, WritesThePngCsvAndJsonThroughTheBinary) {
   for (const auto& entry : fs::directory_iterator(dir_)) {
     EXPECT_EQ(entry.path().string().find(".tmp."), std::string::npos) << entry.path();
   }
+}
+
+// numerics: fast in the config: the critic symx run would compute (Eigen's tanh), said in the JSON;
+// the same grid to ~1e-6, but not the exact run's digits
+TEST_F(LandscapeTest, FollowsTheConfigsNumerics) {
+  const std::string fast = testing::WriteText(dir_ + "/fast.yaml", ReadFile(reacher_) + "numerics: fast\n");
+  const auto exact_run = Symx("landscape " + reacher_ + " --model a2c_seed000 --symmetry reflect --grid 9 -o " +
+                              dir_ + "/exact.png");
+  ASSERT_EQ(exact_run.status, 0) << exact_run.output;
+  const auto fast_run =
+      Symx("landscape " + fast + " --model a2c_seed000 --symmetry reflect --grid 9 -o " + dir_ + "/fast.png");
+  ASSERT_EQ(fast_run.status, 0) << fast_run.output;
+  EXPECT_THAT(ReadFile(dir_ + "/exact.json"), HasSubstr("\"numerics\": \"exact\""));
+  EXPECT_THAT(ReadFile(dir_ + "/fast.json"), HasSubstr("\"numerics\": \"fast\""));
+  const std::string exact_csv = ReadFile(dir_ + "/exact.csv"), fast_csv = ReadFile(dir_ + "/fast.csv");
+  EXPECT_NE(exact_csv, fast_csv);
+  std::istringstream a(exact_csv), b(fast_csv);
+  std::string line_a, line_b;
+  std::getline(a, line_a);
+  std::getline(b, line_b);
+  double worst = 0;
+  int cells = 0;
+  while (std::getline(a, line_a) && std::getline(b, line_b)) {
+    double xa, ya, va, vga, xb, yb, vb, vgb;
+    int ia, ib;
+    if (std::sscanf(line_a.c_str(), "%lf,%lf,%d,%lf,%lf", &xa, &ya, &ia, &va, &vga) != 5 || ia == 0) continue;
+    ASSERT_EQ(std::sscanf(line_b.c_str(), "%lf,%lf,%d,%lf,%lf", &xb, &yb, &ib, &vb, &vgb), 5) << line_b;
+    EXPECT_EQ(xa, xb);
+    EXPECT_EQ(ya, yb);
+    worst = std::max({worst, std::fabs(va - vb), std::fabs(vga - vgb)});
+    ++cells;
+  }
+  EXPECT_GT(cells, 10);
+  EXPECT_LT(worst, 1e-4);
 }
 
 TEST_F(LandscapeTest, BadInputIsOneLineAndNoFile) {

@@ -42,8 +42,8 @@ Summary Summarise(const Landscape& l) {
   return s;
 }
 
-std::string Json(const RunConfig& config, const std::string& model, const Candidate& g, const GoalSlice& slice,
-                 const Landscape& l, const Summary& s, const std::string& csv_name) {
+std::string Json(const RunConfig& config, const std::string& model, Numerics numerics, const Candidate& g,
+                 const GoalSlice& slice, const Landscape& l, const Summary& s, const std::string& csv_name) {
   std::string j = "{\n";
   const auto add = [&j](const std::string& key, const std::string& json, bool last = false) {
     j += "  " + JsonString(key) + ": " + json + (last ? "\n" : ",\n");
@@ -51,6 +51,7 @@ std::string Json(const RunConfig& config, const std::string& model, const Candid
   add("task", JsonString(config.env.task->spec().name));
   add("config", JsonString(config.file));
   add("model", JsonString(model));
+  add("numerics", JsonString(NumericsName(numerics)));  // what the critic computed (model.h)
   add("symmetry", JsonString(g.label));
   add("fixed", JsonString(slice.fixed));
   add("x_label", JsonString(slice.x_label));
@@ -93,7 +94,10 @@ int LandscapeCommand(const std::string& config_path, const LandscapeOptions& opt
     const GoalSlice slice = GoalSliceOf(task, options.z);  // refuses before anything is loaded
     const std::string model_file = ResolveModel(config, options.model);
     UseSingleThreadedTorch();
-    const auto model = ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name);
+    Numerics numerics = Numerics::kExact;
+    ParseNumerics(config.numerics, &numerics);  // checked when read; the critic symx run would compute
+    const auto model =
+        ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name, ModelEngine::kAuto, numerics);
     const SymmetrySet symmetries = SymmetrySet::Load(config, spec.obs_dim, spec.act_dim);
     const Candidate g = ResolveSymmetry(config, symmetries, options.symmetry);
     const Landscape landscape = ComputeLandscape(*model, g, task, slice, options.grid);
@@ -110,7 +114,7 @@ int LandscapeCommand(const std::string& config_path, const LandscapeOptions& opt
     {
       FileSet files;  // the grid and its description land together, or neither
       files.Add(csv.string(), LandscapeCsv(landscape));
-      files.Add(json.string(), Json(config, model_file, g, slice, landscape, summary, csv.filename().string()));
+      files.Add(json.string(), Json(config, model_file, model->numerics(), g, slice, landscape, summary, csv.filename().string()));
       files.Commit();
     }
     std::string error;

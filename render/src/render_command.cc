@@ -114,7 +114,10 @@ std::vector<std::vector<Image>> RenderPanels(const RunConfig& config, const Rend
   const std::shared_ptr<const Scene> scene = SceneFor(*config.env.task);
   const TaskSpec& spec = config.env.task->spec();
   const std::string model_file = ResolveModel(config, options.model);
-  const auto model = ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name);
+  Numerics numerics = Numerics::kExact;
+  ParseNumerics(config.numerics, &numerics);  // checked when read: the episode symx run would have run
+  const auto model =
+      ActorCriticModel::Load(model_file, spec.obs_dim, spec.act_dim, spec.name, ModelEngine::kAuto, numerics);
   const SymmetrySet symmetries = SymmetrySet::Load(config, spec.obs_dim, spec.act_dim);
 
   CameraSpec camera = scene->DefaultCamera();
