@@ -180,7 +180,7 @@ void WriteModels(TrainRun& run, const A2CEnsemble& ens, double wall, const std::
 void TrainChunk(TrainRun& run, const Chunk& chunk, const std::string& folder,
                 EnsembleFiles* out = nullptr) {
   const auto start = std::chrono::steady_clock::now();
-  A2CEnsemble ens(chunk.seeds, run.c.hp, run.c.task, run.c.numerics == "fast");
+  A2CEnsemble ens(chunk.seeds, run.c.hp, run.c.task, run.c.FastTanh());
   {
     std::lock_guard<std::mutex> lock(run.mutex);
     if (run.engine.empty()) {

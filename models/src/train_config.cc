@@ -120,7 +120,7 @@ TrainConfig ParseConfig(const std::string& path) {
   // Eigen's tanh is a native kernel: without them (no AVX2, SYMX_TRAIN_ENGINE=libtorch) say so
   // before any model is trained, rather than train exact models under a fast config
   std::string why;
-  if (c.numerics == "fast" && !NativeTrainingKernels(&why)) {
+  if (c.FastTanh() && !NativeTrainingKernels(&why)) {
     map.Child("numerics").Fail("fast needs the native training engine, which cannot run here: " + why);
   }
   return c;

@@ -25,6 +25,9 @@ struct TrainConfig {
   bool overwrite = false;
   std::string numerics = "exact";  // the tanh of the native kernels: "exact" (LibTorch's) or "fast" (Eigen's)
   A2CHyperParams hp;
+
+  // numerics: fast (the schema has checked the word)
+  bool FastTanh() const { return numerics == "fast"; }
 };
 
 // Reads and checks the config at `path`. Throws on bad input with one message

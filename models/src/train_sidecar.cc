@@ -79,7 +79,7 @@ std::string RunKey(const TrainConfig& c, int64_t steps) {
   }
   std::string key = fmt::format("{}|{}|{}|{}|{}", kTrainerVersion, task_key, steps, c.eval_episodes,
                                 HyperJson(c));
-  if (c.numerics == "fast") key += "|numerics=fast";  // exact adds nothing: earlier models keep their key
+  if (c.FastTanh()) key += "|numerics=fast";  // exact adds nothing: earlier models keep their key
   return Fnv1aHex(key);
 }
 
