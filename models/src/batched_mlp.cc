@@ -60,13 +60,17 @@ void FillBias(bool native, const at::Tensor& bias, at::Tensor& out) {
     out.copy_(bias.expand_as(out));
     return;
   }
-  // plain loops, which the compiler vectorises: a memcpy per row of 64 floats cost more than the copy
-  const int64_t cols = out.size(2);
-  for (int64_t k = 0; k < out.size(0); ++k) {
-    const float* src = bias.data_ptr<float>() + k * bias.stride(0);
-    float* dst = out.data_ptr<float>() + k * out.stride(0);
-    for (int64_t r = 0; r < out.size(1); ++r) {
-      float* row = dst + r * out.stride(1);
+  // plain loops, which the compiler vectorises: a memcpy per row of 64 floats cost more than the copy;
+  // the sizes, strides and pointers read once (each Tensor call is a call, in a loop of few rows)
+  const int64_t models = out.size(0), rows = out.size(1), cols = out.size(2);
+  const int64_t bias_stride = bias.stride(0), model_stride = out.stride(0), row_stride = out.stride(1);
+  const float* bias_data = bias.data_ptr<float>();
+  float* out_data = out.data_ptr<float>();
+  for (int64_t k = 0; k < models; ++k) {
+    const float* src = bias_data + k * bias_stride;
+    float* dst = out_data + k * model_stride;
+    for (int64_t r = 0; r < rows; ++r) {
+      float* row = dst + r * row_stride;
       for (int64_t c = 0; c < cols; ++c) row[c] = src[c];
     }
   }
