@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "fused_rmsprop.h"
+#include "grad_norm.h"
 #include "symx/common/native_kernels.h"
 #include "symx/envs/task_registry.h"
 #include "symx/models/a2c.h"
@@ -121,6 +122,30 @@ TEST_F(NativeTraining, FusedRmspropGivesTheOpsBits) {
     EXPECT_TRUE(at::equal(p1, p2));
     EXPECT_FALSE(at::equal(p1, p));  // the step moved the parameters
   }
+}
+
+// Each model's gradient norm without the squares' tensor (grad_norm.h): grads.mul(grads).sum(1,
+// true).sqrt_()'s bits at every row length from 8 to 700 (leftover vectors and scalars), around the
+// cascade's level boundaries (512, 8192 and 131072 floats), on an ensemble's rows (50 of 10,829),
+// and on one row of 2^24 + 77 floats, where each level is 32 rows, not 16; and the probe says yes.
+// Seen to fail: the scalar tail added after the lanes, or the leftover vectors after the partials.
+TEST_F(NativeTraining, GradNormsGiveAtensBits) {
+  ASSERT_TRUE(GradNormsAgreeWithLibTorch());
+  auto check = [](int64_t M, int64_t P) {
+    const at::Tensor g = at::arange(M * P, at::kFloat).mul_(0.377f).sin_().mul_(at::arange(M * P, at::kFloat)
+                                                                                  .mul_(0.013f).cos_())
+                             .view({M, P});
+    const at::Tensor expected = g.mul(g).sum(1, true).sqrt_().contiguous();
+    std::vector<float> norms(M);
+    GradNorms(g.data_ptr<float>(), M, P, norms.data());
+    for (int64_t m = 0; m < M; ++m) {
+      ASSERT_EQ(norms[m], expected[m][0].item<float>()) << "M " << M << ", P " << P << ", row " << m;
+    }
+  };
+  for (int64_t P = 8; P <= 700; ++P) check(2, P);
+  for (int64_t P : {511, 512, 513, 543, 8191, 8192, 8193, 8225, 131071, 131072, 131073, 131105}) check(2, P);
+  check(50, 10829);
+  check(1, (int64_t{1} << 24) + 77);
 }
 
 // The backward's tanh derivative in place (native_kernels::TanhBackward): at::tanh_backward's bits

@@ -67,6 +67,7 @@ struct A2CEnsemble::Impl {
   std::vector<uint8_t> truncated;                             // [M*E] done by the time limit
 
   int64_t update_count = 0;
+  std::vector<float> grad_norms;       // [M] each model's gradient norm (grad_norm.h), reused
 
   int Slot(int m, int e) const { return m * E + e; }
   // index of (model, step, env) in the [M][T][E] arrays

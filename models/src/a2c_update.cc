@@ -1,7 +1,8 @@
 // One A2C update: a rollout, SB3's compute_returns_and_advantage (GAE), the
 // loss gradients at the networks' outputs, backpropagation by hand, per-model
 // gradient clipping and RMSprop (fused into one pass on the native engine:
-// fused_rmsprop.h; else whole-tensor operations).
+// fused_rmsprop.h, after the gradient norms without their squares' tensor:
+// grad_norm.h; else whole-tensor operations).
 #include <ATen/ATen.h>
 #include <ATen/Parallel.h>
 
@@ -9,6 +10,7 @@
 
 #include "a2c_impl.h"
 #include "fused_rmsprop.h"
+#include "grad_norm.h"
 
 namespace symx {
 
@@ -90,10 +92,19 @@ void A2CEnsemble::Impl::OutputGradients(const float* log_std_data) {
 void A2CEnsemble::Impl::ApplyGradients() {
   BackwardInto(pa, ga, X, H1a, H2a, dMU);
   BackwardInto(pc, gc, X, H1c, H2c, dV);
-  const at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_().contiguous();
   const RmspropStep step{hp.max_grad_norm, hp.rms_alpha, hp.rms_eps, hp.learning_rate};
-  const FusedRmsprop* fused = native ? FusedRmsprop::ForThisLibTorch() : nullptr;
-  if (fused != nullptr && at::get_num_threads() == 1) {
+  const bool one_thread = at::get_num_threads() == 1;  // ATen's loops and reductions split on more
+  const FusedRmsprop* fused = native && one_thread ? FusedRmsprop::ForThisLibTorch() : nullptr;
+  if (fused != nullptr && P >= 8 && GradNormsAgreeWithLibTorch()) {
+    grad_norms.resize(static_cast<std::size_t>(M));
+    GradNorms(grads.data_ptr<float>(), M, P, grad_norms.data());
+    fused->Apply(grad_norms.data(), grads.data_ptr<float>(), square_avg.data_ptr<float>(), params.data_ptr<float>(),
+                 M, P, step);
+    ++update_count;
+    return;
+  }
+  const at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_().contiguous();
+  if (fused != nullptr) {
     fused->Apply(norm.data_ptr<float>(), grads.data_ptr<float>(), square_avg.data_ptr<float>(),
                  params.data_ptr<float>(), M, P, step);
   } else {
