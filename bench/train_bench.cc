@@ -60,6 +60,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
  public:
   void ReportRuns(const std::vector<Run>& runs) override {
     for (const Run& run : runs) {
+      // with --benchmark_repetitions: the median of the repetitions (the stddev's and cv's
+      // counters are those of the spread, not a run)
+      if (run.run_type == Run::RT_Aggregate && run.aggregate_name != "median") continue;
       auto it = run.counters.find("items_per_second");
       auto m = run.counters.find("models");
       auto n = run.counters.find("native");
