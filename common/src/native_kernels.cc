@@ -178,6 +178,32 @@ __attribute__((target("avx2,fma"))) void TanhBackward256(float* g, const float* 
   for (; i < n; ++i) g[i] = g[i] * std::fma(-y[i], y[i], 1.0f);
 }
 
+// x[r][c] += row[c] for rows of `cols` contiguous floats, 16 lanes at a time, the last
+// cols % 16 masked (an add rounds the same in any lane)
+__attribute__((target("avx512f"))) void AddRowToEach512(float* x, const float* row, int64_t rows, int64_t cols) {
+  const int64_t whole = cols / 16 * 16;
+  const __mmask16 tail = static_cast<__mmask16>((1u << (cols - whole)) - 1);
+  for (int64_t r = 0; r < rows; ++r, x += cols) {
+    for (int64_t c = 0; c < whole; c += 16) {
+      _mm512_storeu_ps(x + c, _mm512_add_ps(_mm512_loadu_ps(x + c), _mm512_loadu_ps(row + c)));
+    }
+    if (tail != 0) {
+      const __m512 sum = _mm512_add_ps(_mm512_maskz_loadu_ps(tail, x + whole), _mm512_maskz_loadu_ps(tail, row + whole));
+      _mm512_mask_storeu_ps(x + whole, tail, sum);
+    }
+  }
+}
+
+__attribute__((target("avx2"))) void AddRowToEach256(float* x, const float* row, int64_t rows, int64_t cols) {
+  const int64_t whole = cols / 8 * 8;
+  for (int64_t r = 0; r < rows; ++r, x += cols) {
+    for (int64_t c = 0; c < whole; c += 8) {
+      _mm256_storeu_ps(x + c, _mm256_add_ps(_mm256_loadu_ps(x + c), _mm256_loadu_ps(row + c)));
+    }
+    for (int64_t c = whole; c < cols; ++c) x[c] += row[c];
+  }
+}
+
 int64_t Stride(const Matrix& x, int dim) { return dim == 0 ? x.row_stride : x.col_stride; }
 int64_t Size(const Matrix& x, int dim) { return dim == 0 ? x.rows : x.cols; }
 
@@ -220,6 +246,18 @@ void TanhBackward(float* g, const float* y, int64_t n) {
     TanhBackward512(g, y, n);
   } else {
     TanhBackward256(g, y, n);
+  }
+}
+
+void AddRowToEach(float* x, const float* row, int64_t rows, int64_t cols) {
+  if (cpu_isa::Avx512()) {
+    AddRowToEach512(x, row, rows, cols);
+  } else if (cpu_isa::Avx2()) {
+    AddRowToEach256(x, row, rows, cols);
+  } else {
+    for (int64_t r = 0; r < rows; ++r, x += cols) {
+      for (int64_t c = 0; c < cols; ++c) x[c] += row[c];
+    }
   }
 }
 

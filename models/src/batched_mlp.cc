@@ -27,22 +27,26 @@ nk::Matrix Slice(const at::Tensor& t, int64_t b) {
 // MKL splits it into one addmm per batch, unless the product is so small
 // (contraction * rows * cols < 400) that it runs its own loop instead; that
 // case, and strides ATen would copy first, go to ATen.
-// The sgemm_ calls alone: false (nothing computed) where ATen would not make them.
-bool NativeProduct(const at::Tensor& a, const at::Tensor& b, float beta, at::Tensor& out) {
+// The sgemm_ calls alone, each batch's followed by `then(k)`: false (nothing computed) where
+// ATen would not make them.
+template <typename Then>
+bool NativeProduct(const at::Tensor& a, const at::Tensor& b, float beta, at::Tensor& out, Then then) {
   const int64_t batches = a.size(0);
   const bool small = a.size(2) * a.size(1) * b.size(2) < 400;
   if (small || batches == 0 || !nk::AtenGemm(Slice(a, 0), Slice(b, 0), beta, Slice(out, 0))) return false;
+  then(0);
   for (int64_t k = 1; k < batches; ++k) {
     // every batch has batch 0's sizes and strides, so the same call
     if (!nk::AtenGemm(Slice(a, k), Slice(b, k), beta, Slice(out, k))) {
       throw std::logic_error("batched_mlp: batch " + std::to_string(k) + " of a product took another path");
     }
+    then(k);
   }
   return true;
 }
 
 void Product(bool native, const at::Tensor& a, const at::Tensor& b, float beta, at::Tensor& out) {
-  if (native && NativeProduct(a, b, beta, out)) return;
+  if (native && NativeProduct(a, b, beta, out, [](int64_t) {})) return;
   if (beta == 0.0f) {
     at::bmm_out(out, a, b);
   } else {
@@ -121,32 +125,25 @@ at::Tensor TanhBackward(bool native, at::Tensor g, const at::Tensor& y) {
   return g;
 }
 
-// out += bias, row by row (out [K, rows, cols] contiguous, bias [K, 1, cols] rows contiguous)
-void AddBias(const at::Tensor& bias, at::Tensor& out) {
-  const int64_t models = out.size(0), rows = out.size(1), cols = out.size(2);
-  const int64_t bias_stride = bias.stride(0);
-  const float* bias_data = bias.data_ptr<float>();
-  float* out_data = out.data_ptr<float>();
-  for (int64_t k = 0; k < models; ++k) {
-    const float* src = bias_data + k * bias_stride;
-    for (int64_t r = 0; r < rows; ++r) {
-      float* row = out_data + (k * rows + r) * cols;
-      for (int64_t c = 0; c < cols; ++c) row[c] += src[c];
-    }
-  }
-}
-
 // one layer: out = bias + x @ w, then tanh where `activate`
 void Layer(const MlpViews& n, const at::Tensor& x, const at::Tensor& w, const at::Tensor& b, bool activate,
            at::Tensor& out) {
-  // A hidden layer on the native engine: the product written (beta 0), the bias added after it.
-  // The same bits as the bias first and beta 1 (OpenBLAS's beta = 1 stores acc + C in one
-  // rounding, its beta = 0 acc itself; the probe and tests/native_training_test.cc check it),
-  // without a pass that writes the bias rows to memory for sgemm to read back (5% of a step).
-  if (activate && n.native && out.is_contiguous() && b.stride(2) == 1 && NativeProduct(x, w, 0.0f, out)) {
-    AddBias(b, out);
-    TanhInPlace(n.native, n.fast_tanh, out);
-    return;
+  // On the native engine: each model's product written (beta 0), then the bias added to its rows
+  // and the tanh, while they are in L1. The same bits as the bias first and beta 1 (OpenBLAS's
+  // beta = 1 stores acc + C in one rounding, its beta = 0 acc itself; the probe and
+  // tests/native_training_test.cc check it), without a pass that writes the bias rows to memory
+  // for sgemm to read back (5% of a step, perf). Each model's rows are contiguous (the rollout's
+  // buffers are [M, steps * envs, cols], a step's rows a view of them).
+  if (n.native && out.stride(2) == 1 && out.stride(1) == out.size(2) && b.stride(2) == 1) {
+    const int64_t rows = out.size(1), cols = out.size(2), model_stride = out.stride(0), bias_stride = b.stride(0);
+    const float* bias = b.data_ptr<float>();
+    float* data = out.data_ptr<float>();
+    const auto tanh = n.fast_tanh ? nk::FastTanh : nk::Tanh;
+    const auto bias_then_tanh = [&](int64_t k) {
+      nk::AddRowToEach(data + k * model_stride, bias + k * bias_stride, rows, cols);
+      if (activate) tanh(data + k * model_stride, rows * cols);
+    };
+    if (NativeProduct(x, w, 0.0f, out, bias_then_tanh)) return;
   }
   FillBias(n.native, b, out);
   Product(n.native, x, w, 1.0f, out);

@@ -61,6 +61,11 @@ void FastTanh(float* x, int64_t n);
 // Only when Missing() is "".
 void TanhBackward(float* g, const float* y, int64_t n);
 
+// x[r][c] += row[c] for r in [0, rows), c in [0, cols): x is `rows` contiguous
+// rows of `cols` floats (a bias added to a product's rows; each add one float
+// rounding, as ATen's). Any CPU.
+void AddRowToEach(float* x, const float* row, int64_t rows, int64_t cols);
+
 // A strided matrix as an ATen 2-d view sees it: element (i, j) at
 // data[i * row_stride + j * col_stride].
 struct Matrix {
