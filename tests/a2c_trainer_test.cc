@@ -42,7 +42,8 @@ class A2CTest : public ::testing::Test {
 };
 
 std::string TempFolder(const std::string& name) {
-  const fs::path dir = fs::path(::testing::TempDir()) / ("symx_a2c_" + name);
+  // per process: ctest runs this binary again whole as a2c_trainer_test.avx2, at the same time under -j
+  const fs::path dir = fs::path(::testing::TempDir()) / ("symx_a2c_" + std::to_string(::getpid()) + "_" + name);
   fs::remove_all(dir);
   fs::create_directories(dir);
   return dir.string();

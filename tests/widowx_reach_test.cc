@@ -3,6 +3,7 @@
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 #include <mujoco/mujoco.h>
 
 #include <cmath>
@@ -41,8 +42,9 @@ TEST(WidowXModel, MissingFileIsAnErrorNamingIt) {
 }
 
 // An MJCF text written to the test's temp folder; returns its path.
+// (per process: ctest runs this binary's tests again as *.baseline, at the same time under -j)
 std::string WriteMjcf(const std::string& file, const std::string& xml) {
-  const std::string path = testing::TempDir() + "/" + file;
+  const std::string path = testing::TempDir() + "/symx_widowx_" + std::to_string(::getpid()) + "_" + file;
   std::ofstream(path) << xml;
   return path;
 }
