@@ -20,7 +20,8 @@
 // Sleef's d - 1/d loses bits to cancellation), go to Sleef itself. Measured
 // over all 2^32 floats (tests/sleef_tanh_replica_test.cc): the same bits, and
 // with limits {band 2^16, tiny 2^-10} already; the defaults are twice that.
-// About 1% of 16-float vectors of an MLP's pre-activations go to Sleef.
+// By the band's width (2^-11 of all floats) and N(0, 2)'s mass below 2^-10
+// (4e-4), about 1.4% of 16-float vectors of N(0, 2) floats go to Sleef.
 // Built with -ffp-contract=off: Sleef's float multiply-then-add steps must not
 // become FMAs.
 
