@@ -95,18 +95,18 @@ void A2CEnsemble::Impl::ApplyGradients() {
   const RmspropStep step{hp.max_grad_norm, hp.rms_alpha, hp.rms_eps, hp.learning_rate};
   const bool one_thread = at::get_num_threads() == 1;  // ATen's loops and reductions split on more
   const FusedRmsprop* fused = native && one_thread ? FusedRmsprop::ForThisLibTorch() : nullptr;
+  at::Tensor norm;  // LibTorch's grads.mul(grads).sum(1, true).sqrt_(), where grad_norm.h cannot give its bits
+  const float* norms = nullptr;
   if (fused != nullptr && P >= 8 && GradNormsAgreeWithLibTorch()) {
     grad_norms.resize(static_cast<std::size_t>(M));
     GradNorms(grads.data_ptr<float>(), M, P, grad_norms.data());
-    fused->Apply(grad_norms.data(), grads.data_ptr<float>(), square_avg.data_ptr<float>(), params.data_ptr<float>(),
-                 M, P, step);
-    ++update_count;
-    return;
+    norms = grad_norms.data();
+  } else {
+    norm = grads.mul(grads).sum(1, true).sqrt_().contiguous();
+    norms = norm.data_ptr<float>();
   }
-  const at::Tensor norm = grads.mul(grads).sum(1, true).sqrt_().contiguous();
   if (fused != nullptr) {
-    fused->Apply(norm.data_ptr<float>(), grads.data_ptr<float>(), square_avg.data_ptr<float>(),
-                 params.data_ptr<float>(), M, P, step);
+    fused->Apply(norms, grads.data_ptr<float>(), square_avg.data_ptr<float>(), params.data_ptr<float>(), M, P, step);
   } else {
     ClipAndRmspropOps(grads, square_avg, params, norm, step);
   }
