@@ -291,13 +291,9 @@ int main(int argc, char** argv) {
   }
   if (subcommand.empty()) return UsageError("a subcommand is required " + have, "");
   // an instruction-set cap for symx's kernels (symx/common/cpu_isa.h): a typo would otherwise cap nothing
-  if (const char* isa = std::getenv("SYMX_CPU_ISA"); isa != nullptr) {
-    symx::cpu_isa::Level cap;
-    if (!symx::cpu_isa::ParseCap(isa, &cap)) {
-      std::fprintf(stderr, "symx: SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '%s'\n",
-                   symx::OneLine(isa).c_str());
-      return kUsage;
-    }
+  if (std::string isa_error; !symx::cpu_isa::CapEnvironmentIsKnown(&isa_error)) {
+    std::fprintf(stderr, "symx: %s\n", symx::OneLine(isa_error).c_str());
+    return kUsage;
   }
   if (*run) {
     // checked here, before the run starts: the policy list must name each policy once

@@ -10,11 +10,8 @@ namespace symx::python {
 PYBIND11_MODULE(symx, m) {
   m.doc() = "symx: symmetry exploitation at inference time (docs/python.md)";
   // SYMX_CPU_ISA refused as the CLI refuses it: a typo would otherwise cap nothing
-  if (const char* isa = std::getenv("SYMX_CPU_ISA"); isa != nullptr) {
-    cpu_isa::Level cap;
-    if (!cpu_isa::ParseCap(isa, &cap)) {
-      throw py::import_error("symx: SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '" + OneLine(isa) + "'");
-    }
+  if (std::string isa_error; !cpu_isa::CapEnvironmentIsKnown(&isa_error)) {
+    throw py::import_error("symx: " + OneLine(isa_error));
   }
   // the runtime finds its plugin probe, server, plugins and scripts beside the module's tree
   const std::string bin = ModuleBinDir();

@@ -11,6 +11,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <string>
 
 namespace symx::cpu_isa {
 
@@ -31,9 +32,21 @@ inline bool ParseCap(const char* text, Level* cap) {
   return true;
 }
 
+// Where SYMX_CPU_ISA is set to an unknown value: false, and `message` says so
+// ("SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '...'"), for the
+// commands and `import symx` to refuse it in one line.
+inline bool CapEnvironmentIsKnown(std::string* message) {
+  const char* text = std::getenv("SYMX_CPU_ISA");
+  Level cap;
+  if (text == nullptr || ParseCap(text, &cap)) return true;
+  *message = std::string("SYMX_CPU_ISA: expected avx512, avx2 or baseline, got '") + text + "'";
+  return false;
+}
+
 // The highest level the CPU has (AVX-512 counts with AVX-512F, AVX2 with AVX2;
 // kernels that also need FMA check it), capped; read once per binary. An
-// unknown SYMX_CPU_ISA caps nothing here: symx's commands refuse it first.
+// unknown SYMX_CPU_ISA caps nothing here: symx's commands and `import symx` refuse it
+// first (CapEnvironmentIsKnown).
 inline Level Usable() {
   static const Level usable = [] {
     Level cap = Level::kAvx512;
