@@ -18,7 +18,7 @@ target_include_directories(fast_tanh_test PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/su
 set_source_files_properties(support/eigen_tanh_avx2.cc PROPERTIES COMPILE_OPTIONS "-mavx2;-mfma")
 # native_kernels::Tanh's AVX-512 replica of Sleef against Sleef itself (its header is common/src's)
 symx_add_test(sleef_tanh_replica_test SOURCES sleef_tanh_replica_test.cc LIBS symx_common)
-target_include_directories(sleef_tanh_replica_test PRIVATE ${PROJECT_SOURCE_DIR}/common/src)
+target_include_directories(sleef_tanh_replica_test PRIVATE ${PROJECT_SOURCE_DIR}/common/src ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # the trainer's tests (models/) are listed in their own file
 include(${CMAKE_CURRENT_SOURCE_DIR}/trainer_tests.cmake OPTIONAL)

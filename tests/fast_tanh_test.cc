@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "eigen_tanh_avx2.h"
+#include "float_bits.h"
 #include "symx/common/native_kernels.h"
 
 namespace symx {
@@ -22,16 +23,8 @@ namespace nk = native_kernels;
 constexpr int64_t kChunk = 1 << 20;  // floats per pass
 constexpr uint64_t kStride = 61;     // bit patterns apart
 
-float FromBits(uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-uint32_t Bits(float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
+using testing::Bits;
+using testing::FromBits;
 
 // the sampled floats, one chunk after the other; false after the last
 bool NextChunk(uint64_t* next, std::vector<float>* x) {

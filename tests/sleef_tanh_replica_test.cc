@@ -19,6 +19,7 @@
 
 #include "sleef_tanh_replica.h"
 #include "symx/common/cpu_isa.h"
+#include "float_bits.h"
 #include "symx/common/native_kernels.h"
 
 namespace symx {
@@ -33,16 +34,8 @@ constexpr uint64_t kStride = 7;
 constexpr uint64_t kStride = 1;
 #endif
 
-float FromBits(uint32_t u) {
-  float f;
-  std::memcpy(&f, &u, sizeof f);
-  return f;
-}
-uint32_t Bits(float f) {
-  uint32_t u;
-  std::memcpy(&u, &f, sizeof u);
-  return u;
-}
+using testing::Bits;
+using testing::FromBits;
 
 void* Sleef(const char* name) {
   void* library = ::dlopen("libsleef.so.3", RTLD_NOW);
